@@ -1,0 +1,1 @@
+"""quanta_sph: weakly compressible SPH for quanta (kernels, density, EOS, viscosity, walls)."""

@@ -1,0 +1,321 @@
+"""The SPH part of a scene: ``[sph]``, ``[[fluid]]``, ``[[wall]]``, and its validation.
+
+Every number is in SI units.  Validation collects every problem of the file; the
+particle geometry is generated here too, so that regions outside the domain,
+overlaps and lattice/period mismatches are reported before anything runs.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from quanta.component import Params
+from quanta.errors import MISSING, Problem
+from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
+from quanta.scene.schema import Box, Pair, check_box
+from quanta.scene.validate import join, validate_model
+
+SIDES = ("left", "right", "bottom", "top")
+
+
+class CircleConfig(Params):
+    centre: Pair = Field(description="(m)")
+    radius: float = Field(gt=0, description="(m)")
+
+
+class FillConfig(Params):
+    """What region a fluid fills, on a square lattice of the given spacing."""
+
+    rectangle: Box | None = Field(None, description="[[xmin, xmax], [ymin, ymax]] (m)")
+    circle: CircleConfig | None = None
+    spacing: float = Field(gt=0, description="lattice spacing dx (m)")
+
+    @model_validator(mode="after")
+    def _one_shape(self):
+        if (self.rectangle is None) == (self.circle is None):
+            raise ValueError("give exactly one of rectangle or circle")
+        if self.rectangle is not None:
+            check_box(self.rectangle, "rectangle")
+        return self
+
+
+class FluidConfig(Params):
+    """``[[fluid]]``: one named fluid set."""
+
+    name: str = Field(min_length=1, description="name used in output, plots and messages")
+    rho0: float = Field(gt=0, description="reference density (kg/m^3)")
+    nu: float = Field(0.0, ge=0, description="kinematic viscosity (m^2/s)")
+    fill: FillConfig
+    velocity: Pair = Field([0.0, 0.0], description="initial velocity (m/s)")
+
+
+class PlaneConfig(Params):
+    point: Pair = Field(description="a point on the wall surface (m)")
+    normal: Pair = Field(description="unit normal pointing into the fluid; (0, +-1) or (+-1, 0)")
+
+    @model_validator(mode="after")
+    def _axis(self):
+        if tuple(abs(c) for c in self.normal) not in ((0.0, 1.0), (1.0, 0.0)):
+            raise ValueError("normal must be (0, 1), (0, -1), (1, 0) or (-1, 0)")
+        return self
+
+
+class BoxWallConfig(Params):
+    inner: Box = Field(description="the rectangle the layers surround, [[xmin, xmax], [ymin, ymax]] (m)")
+    sides: list[Literal["left", "right", "bottom", "top"]] = Field(default_factory=lambda: list(SIDES))
+
+    @model_validator(mode="after")
+    def _inner(self):
+        check_box(self.inner, "inner")
+        return self
+
+
+class WallConfig(Params):
+    """``[[wall]]``: one named set of boundary particles (they do not move)."""
+
+    name: str = Field(min_length=1)
+    model: dict[str, Any] = Field(description='wall model table, e.g. {name = "morris"}')
+    plane: PlaneConfig | None = None
+    box: BoxWallConfig | None = None
+    layers: int = Field(3, ge=1, le=20, description="number of particle layers")
+    spacing: float | None = Field(None, gt=0, description="(m); default the fluid spacing")
+    velocity: Pair = Field([0.0, 0.0], description="the wall surface's velocity (m/s), e.g. a moving lid")
+    fluid: str | None = Field(None, description="the fluid whose EOS and density the wall particles use; default the first")
+
+    @model_validator(mode="after")
+    def _one_shape(self):
+        if (self.plane is None) == (self.box is None):
+            raise ValueError("give exactly one of plane or box")
+        return self
+
+
+class SPHTable(Params):
+    """``[sph]``: one slot table per component, each ``{name = "...", parameters...}``."""
+
+    kernel: dict[str, Any] = Field(description='e.g. {name = "cubic_spline"}')
+    density: dict[str, Any] = Field(default_factory=lambda: {"name": "continuity"})
+    eos: dict[str, Any] = Field(description='e.g. {name = "tait", c0 = 10.0}')
+    viscosity: dict[str, Any] | None = Field(None, description='e.g. {name = "laminar"}; needed when a fluid has nu > 0')
+    h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
+
+
+SLOTS = ("kernel", "density", "eos", "viscosity")
+
+
+@dataclass
+class WallSet:
+    config: WallConfig
+    model: Any
+    x: np.ndarray
+    normal: np.ndarray
+    depth: np.ndarray
+    fluid_index: int
+
+
+@dataclass
+class SPHConfig:
+    table: SPHTable
+    components: dict[str, Any]          # slot -> component instance (viscosity may be None)
+    fluids: list[FluidConfig]
+    fluid_x: list[np.ndarray]
+    walls: list[WallSet] = field(default_factory=list)
+
+    @property
+    def spacing(self) -> float:
+        return self.fluids[0].fill.spacing
+
+
+def validate_slot(raw, role: str, key: str, registry, file: str):
+    """Validate one slot table ``{name = ..., params}``; returns ``(component or None, problems)``."""
+    if not isinstance(raw, dict):
+        return None, [Problem(file, key, raw, f'expected a table like {{name = "{(registry.names(role) or ["..."])[0]}"}}')]
+    if "name" not in raw:
+        return None, [Problem(file, f"{key}.name", MISSING,
+                              f"required: which {role} to use; installed: {', '.join(registry.names(role))}")]
+    name = raw["name"]
+    if not isinstance(name, str) or not registry.has(role, name):
+        return None, [Problem(file, f"{key}.name", name, registry.unknown_message(role, name))]
+    comp_cls = registry.get(role, name)
+    params_raw = {k: v for k, v in raw.items() if k != "name"}
+    params, problems = validate_model(params_raw, comp_cls.Params, key, file)
+    if params is None:
+        return None, problems
+    return comp_cls(params), problems
+
+
+def _list_of_tables(raw, key, file):
+    if isinstance(raw, dict):
+        return [raw], []
+    if not isinstance(raw, list) or not all(isinstance(x, dict) for x in raw):
+        return [], [Problem(file, key, raw, f"expected one or more [[{key}]] tables")]
+    return raw, []
+
+
+def _inside(lo, hi, blo, bhi, tol):
+    return lo >= blo - tol and hi <= bhi + tol
+
+
+def validate_sph(sub: dict, core, registry, file: str):
+    """Validate the SPH tables of a scene.  Returns ``(SPHConfig or None, problems)``."""
+    problems: list[Problem] = []
+    if "sph" not in sub:
+        problems.append(Problem(file, "sph", MISSING,
+                                'required table: [sph] with kernel = {name = "cubic_spline"}, eos = {name = "tait", c0 = ...}'))
+        table = None
+    else:
+        table, p = validate_model(sub["sph"], SPHTable, "sph", file)
+        problems += p
+    components: dict[str, Any] = {}
+    if table is not None:
+        for slot in SLOTS:
+            raw = getattr(table, slot)
+            if raw is None:
+                components[slot] = None
+                continue
+            comp, p = validate_slot(raw, slot, f"sph.{slot}", registry, file)
+            problems += p
+            components[slot] = comp
+
+    fluids: list[FluidConfig] = []
+    raw_fluids, p = _list_of_tables(sub.get("fluid", []), "fluid", file)
+    problems += p
+    if not raw_fluids and not p:
+        problems.append(Problem(file, "fluid", MISSING, "at least one [[fluid]] table is required with [sph]"))
+    fluid_ok = True
+    for i, raw in enumerate(raw_fluids):
+        f, p = validate_model(raw, FluidConfig, f"fluid[{i}]", file)
+        problems += p
+        if f is None:
+            fluid_ok = False
+        else:
+            fluids.append(f)
+
+    walls_cfg: list[tuple[int, WallConfig, Any]] = []
+    raw_walls, p = _list_of_tables(sub.get("wall", []), "wall", file)
+    problems += p
+    for i, raw in enumerate(raw_walls):
+        w, p = validate_model(raw, WallConfig, f"wall[{i}]", file)
+        problems += p
+        if w is None:
+            continue
+        model, p = validate_slot(w.model, "wall", f"wall[{i}].model", registry, file)
+        problems += p
+        walls_cfg.append((i, w, model))
+
+    # ---- cross checks -------------------------------------------------------------
+    names = [f.name for f in fluids] + [w.name for _, w, _ in walls_cfg]
+    for n in sorted({n for n in names if names.count(n) > 1}):
+        problems.append(Problem(file, "fluid/wall name", n, "particle set names must be unique"))
+    if components.get("viscosity") is None and table is not None:
+        for i, f in enumerate(fluids):
+            if f.nu > 0:
+                problems.append(Problem(file, f"fluid[{i}].nu", f.nu,
+                                        'a viscous fluid needs a viscosity model: add [sph] viscosity = {name = "laminar"} (or set nu = 0)'))
+    spacings = sorted({f.fill.spacing for f in fluids})
+    if len(spacings) > 1:
+        problems.append(Problem(file, "fluid[*].fill.spacing", spacings,
+                                "all fluids must share one spacing (one smoothing length per scene, for now)"))
+    for i, w, model in walls_cfg:
+        if model is None:
+            continue
+        for req, why in model.requires.items():
+            table_name, slot = req.split(".")
+            if table is not None and components.get(slot) is None:
+                problems.append(Problem(file, f"wall[{i}].model.name", model.name,
+                                        f"wall model {model.name!r} needs [{table_name}] {slot} to be set: {why}"))
+        if w.fluid is not None and w.fluid not in [f.name for f in fluids]:
+            problems.append(Problem(file, f"wall[{i}].fluid", w.fluid,
+                                    f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
+    eos = components.get("eos")
+    if eos is not None and core is not None:
+        for i, f in enumerate(fluids):
+            speed = math.hypot(*f.velocity)
+            c0 = eos.c0(f.rho0)
+            if speed >= core.limits.max_mach * c0:
+                problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity),
+                                        f"|v| = {speed:g} m/s is not below max_mach * c0 = {core.limits.max_mach * c0:g} m/s; "
+                                        "raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
+
+    if core is None or table is None or not fluid_ok or not fluids:
+        return None, problems
+
+    # ---- geometry -----------------------------------------------------------------
+    (bx0, bx1), (by0, by1) = core.domain.box
+    box = core.domain.box
+    per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
+    dx = fluids[0].fill.spacing
+    tol = 1e-9 * max(bx1 - bx0, by1 - by0)
+    fluid_x = []
+    for i, f in enumerate(fluids):
+        fill = f.fill
+        if fill.rectangle is not None:
+            (x0, x1), (y0, y1) = fill.rectangle
+            if not (_inside(x0, x1, bx0, bx1, tol) and _inside(y0, y1, by0, by1, tol)):
+                problems.append(Problem(file, f"fluid[{i}].fill.rectangle", [list(r) for r in fill.rectangle],
+                                        f"the region must lie inside [domain].box = {[list(b) for b in box]}"))
+            pts = fill_rectangle(fill.rectangle, fill.spacing)
+        else:
+            c, r = fill.circle.centre, fill.circle.radius
+            if not (_inside(c[0] - r, c[0] + r, bx0, bx1, tol) and _inside(c[1] - r, c[1] + r, by0, by1, tol)):
+                problems.append(Problem(file, f"fluid[{i}].fill.circle", {"centre": list(c), "radius": r},
+                                        f"the circle must lie inside [domain].box = {[list(b) for b in box]}"))
+            pts = fill_circle(c, r, fill.spacing, origin=(bx0, by0))
+        if len(pts) == 0:
+            problems.append(Problem(file, f"fluid[{i}].fill", fill.model_dump(), "the region holds no lattice point at this spacing"))
+        fluid_x.append(pts)
+    for axis, (lo, hi) in enumerate(box):
+        if per[axis]:
+            for sp, where in [(dx, "fluid[0].fill.spacing")] + [
+                    (w.spacing, f"wall[{i}].spacing") for i, w, _ in walls_cfg if w.spacing is not None]:
+                k = (hi - lo) / sp
+                if abs(k - round(k)) > 1e-6 * max(1.0, k):
+                    problems.append(Problem(file, where, sp,
+                                            f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be a whole number "
+                                            f"of spacings (it is {k:.4f}); adjust [domain].box or the spacing"))
+            rc = components["kernel"].support * table.h_over_dx * dx
+            if hi - lo < 2 * rc:
+                problems.append(Problem(file, "domain.box", [list(b) for b in box],
+                                        f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be at least twice "
+                                        f"the kernel support radius ({2 * rc:g} m)"))
+
+    walls: list[WallSet] = []
+    for i, w, model in walls_cfg:
+        sp = w.spacing or dx
+        if w.plane is not None:
+            xw, nw, dw = plane_layers(w.plane.point, w.plane.normal, w.layers, sp, box)
+        else:
+            xw, nw, dw = box_layers(w.box.inner, w.layers, sp, tuple(w.box.sides))
+        out = np.zeros(len(xw), bool)
+        for axis, (lo, hi) in enumerate(box):
+            if not per[axis]:
+                out |= (xw[:, axis] < lo - tol) | (xw[:, axis] > hi + tol)
+        if out.any():
+            lo = xw.min(axis=0)
+            hi = xw.max(axis=0)
+            problems.append(Problem(file, f"wall[{i}]", w.name,
+                                    f"{int(out.sum())} wall particles lie outside [domain].box on a non-periodic axis "
+                                    f"(the wall spans x {lo[0]:g}..{hi[0]:g}, y {lo[1]:g}..{hi[1]:g} m); enlarge the box"))
+        fi = [f.name for f in fluids].index(w.fluid) if w.fluid in [f.name for f in fluids] else 0
+        walls.append(WallSet(w, model, xw, nw, dw, fi))
+
+    if walls:
+        from scipy.spatial import cKDTree
+
+        for i, f in enumerate(fluids):
+            if len(fluid_x[i]) == 0:
+                continue
+            tree = cKDTree(fluid_x[i])
+            for (j, w, _), ws in zip(walls_cfg, walls):
+                d, _ = tree.query(ws.x, k=1)
+                close = d < 0.5 * min(dx, ws.x.shape[0] and (w.spacing or dx))
+                if close.any():
+                    problems.append(Problem(file, f"wall[{j}]", w.name,
+                                            f"{int(close.sum())} wall particles overlap fluid {f.name!r} (closer than half a "
+                                            "spacing); the fluid region must end where the wall surface begins"))
+    if problems:
+        return None, problems
+    return SPHConfig(table, components, fluids, fluid_x, walls), problems

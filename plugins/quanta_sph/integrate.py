@@ -1,0 +1,92 @@
+"""Time integration and checks for the SPH phase (component-independent loops).
+
+Leapfrog in kick-drift-kick form, one rate evaluation per step:
+``v += dt/2 a; rho += dt/2 drho; x += dt v`` | rates at the new positions | ``v += dt/2 a; rho += dt/2 drho``.
+Only fluid particles move; wall particles whose density evolves integrate rho.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(parallel=True, cache=True)
+def kick_drift(x, v, rho, a, drho, kind, evolves, dt):
+    h = 0.5 * dt
+    for i in prange(x.shape[0]):
+        k = kind[i]
+        if k == 0:
+            v[i, 0] += h * a[i, 0]
+            v[i, 1] += h * a[i, 1]
+            x[i, 0] += dt * v[i, 0]
+            x[i, 1] += dt * v[i, 1]
+        if evolves[k]:
+            rho[i] += h * drho[i]
+
+
+@njit(parallel=True, cache=True)
+def kick(v, rho, a, drho, kind, evolves, dt):
+    h = 0.5 * dt
+    for i in prange(v.shape[0]):
+        k = kind[i]
+        if k == 0:
+            v[i, 0] += h * a[i, 0]
+            v[i, 1] += h * a[i, 1]
+        if evolves[k]:
+            rho[i] += h * drho[i]
+
+
+@njit(cache=True)
+def wrap(x, lo, length, per_x, per_y):
+    for i in range(x.shape[0]):
+        if per_x:
+            x[i, 0] = lo[0] + (x[i, 0] - lo[0]) % length[0]
+        if per_y:
+            x[i, 1] = lo[1] + (x[i, 1] - lo[1]) % length[1]
+
+
+# codes returned by health(); the phase turns them into messages
+OK, NONFINITE_X, NONFINITE_V, NONFINITE_RHO, RHO_LOW, RHO_HIGH, TOO_FAST, LEFT_DOMAIN = range(8)
+
+
+@njit(cache=True)
+def health(x, v, rho, kind, evolves, mat, rho0, c0, lo, hi, per_x, per_y, rmin, rmax, mach):
+    """First particle that is not healthy, as ``(code, index)``; ``(0, -1)`` if all are."""
+    for i in range(x.shape[0]):
+        k = kind[i]
+        if k != 0 and evolves[k] == 0:
+            continue
+        if not (math.isfinite(rho[i])):
+            return NONFINITE_RHO, i
+        ratio = rho[i] / rho0[mat[i]]
+        if ratio < rmin:
+            return RHO_LOW, i
+        if ratio > rmax:
+            return RHO_HIGH, i
+        if k != 0:
+            continue
+        if not (math.isfinite(x[i, 0]) and math.isfinite(x[i, 1])):
+            return NONFINITE_X, i
+        if not (math.isfinite(v[i, 0]) and math.isfinite(v[i, 1])):
+            return NONFINITE_V, i
+        if v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] > (mach * c0[mat[i]]) ** 2:
+            return TOO_FAST, i
+        if (not per_x and (x[i, 0] < lo[0] or x[i, 0] > hi[0])) or (not per_y and (x[i, 1] < lo[1] or x[i, 1] > hi[1])):
+            return LEFT_DOMAIN, i
+    return OK, -1
+
+
+@njit(cache=True)
+def zero_momentum_check(m, a, kind):  # pragma: no cover - used by tests
+    sx = 0.0
+    sy = 0.0
+    for i in range(m.shape[0]):
+        if kind[i] == 0:
+            sx += m[i] * a[i, 0]
+            sy += m[i] * a[i, 1]
+    return sx, sy
+
+
+__all__ = ["kick_drift", "kick", "wrap", "health", "np"]

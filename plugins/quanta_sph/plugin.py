@@ -1,0 +1,23 @@
+"""quanta's built-in SPH physics, registered through the ``quanta`` entry point like any plugin."""
+from __future__ import annotations
+
+from quanta import hookimpl
+
+from .density import Continuity
+from .eos import Linear, Tait
+from .kernels import CubicSpline
+from .phase import SPHPhase
+from .viscosity import Laminar
+from .walls import MorrisWall, RepulsiveWall
+
+
+@hookimpl
+def quanta_components():
+    return [SPHPhase, CubicSpline, Continuity, Tait, Linear, Laminar, MorrisWall, RepulsiveWall]
+
+
+@hookimpl
+def quanta_benchmarks():
+    from .bench import BENCHMARKS
+
+    return BENCHMARKS

@@ -1,0 +1,321 @@
+"""The SPH phase at run time: particle store, compiled loops, stages of the cycle."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from quanta.compile import compile_module
+from quanta.errors import SimulationError
+from quanta.neighbors import CellGrid, neighbour_cell
+from quanta.particles import FieldSpec, ParticleStore, SetInfo
+from quanta.plan import Skipped, Stage
+
+from . import integrate as I
+from .codegen import generate
+
+SNAPSHOT_EVERY = 10  # steps between copies of the last good state
+
+FIELDS = {
+    "x": FieldSpec("x", (2,), np.float64, "position (m)"),
+    "v": FieldSpec("v", (2,), np.float64, "velocity (m/s); for walls, the wall surface velocity"),
+    "a": FieldSpec("a", (2,), np.float64, "acceleration (m/s^2)"),
+    "m": FieldSpec("m", (), np.float64, "mass (kg per m of thickness)"),
+    "rho": FieldSpec("rho", (), np.float64, "density (kg/m^3)"),
+    "drho": FieldSpec("drho", (), np.float64, "density rate (kg/m^3/s)"),
+    "p": FieldSpec("p", (), np.float64, "pressure (Pa)"),
+    "id": FieldSpec("id", (), np.int64, "global particle id"),
+    "set": FieldSpec("set", (), np.int32, "index of the particle set"),
+    "mat": FieldSpec("mat", (), np.int32, "material (fluid) index for the EOS and viscosity"),
+    "kind": FieldSpec("kind", (), np.int32, "0 fluid, k > 0 wall model k"),
+    "wall_normal": FieldSpec("wall_normal", (2,), np.float64, "wall normal into the fluid (-)"),
+    "wall_depth": FieldSpec("wall_depth", (), np.float64, "distance behind the wall surface (m)"),
+}
+_EMPTY2 = np.zeros((1, 2))
+_EMPTY1 = np.zeros(1)
+
+
+class SPHRuntime:
+    name = "sph"
+
+    def __init__(self, scene, cfg):
+        self.scene = scene
+        self.cfg = cfg
+        core = scene.core
+        comps = cfg.components
+        self.kernel, self.density, self.eos, self.viscosity = (comps[s] for s in ("kernel", "density", "eos", "viscosity"))
+        dx = cfg.spacing
+        self.h = cfg.table.h_over_dx * dx
+        self.rc = self.kernel.support * self.h
+        box = core.domain.box
+        self.per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
+        self.lo = np.array([box[0][0], box[1][0]])
+        self.hi = np.array([box[0][1], box[1][1]])
+        self.length = self.hi - self.lo
+        self.grid = CellGrid(box, self.rc, self.per)
+        self.g = tuple(float(c) for c in core.body_force.acceleration)
+        self.ts = core.time_step
+        self.limits_cfg = core.limits
+
+        # materials: one per fluid
+        fluids = cfg.fluids
+        self.eos_prm = np.array([self.eos.material_params(f.rho0) for f in fluids])
+        self.rho0 = np.array([f.rho0 for f in fluids])
+        self.c0 = np.array([self.eos.c0(f.rho0) for f in fluids])
+        self.nu = np.array([f.nu for f in fluids])
+        self.mu_mat = self.rho0 * self.nu
+        self.visc_prm = self.viscosity.prm() if self.viscosity is not None else _EMPTY1
+
+        # wall models -> kind codes
+        self.wall_models = []
+        kind_of = {}
+        for ws in cfg.walls:
+            key = type(ws.model)
+            if key not in kind_of:
+                self.wall_models.append(ws.model)
+                kind_of[key] = len(self.wall_models)
+        self.evolves = np.zeros(len(self.wall_models) + 1, np.int32)
+        self.evolves[0] = 1
+        for k, model in enumerate(self.wall_models, start=1):
+            self.evolves[k] = 1 if model.in_pressure else 0
+        self.needs_geometry = any(m.needs_geometry for m in self.wall_models)
+
+        # particle store
+        n_f = [len(x) for x in cfg.fluid_x]
+        n_w = [len(ws.x) for ws in cfg.walls]
+        n = sum(n_f) + sum(n_w)
+        st = self.store = ParticleStore(n)
+        for name in ("x", "v", "a", "m", "rho", "drho", "p", "id", "set", "mat", "kind"):
+            st.add_field(FIELDS[name])
+        if self.needs_geometry:
+            st.add_field(FIELDS["wall_normal"])
+            st.add_field(FIELDS["wall_depth"])
+        self.set_prm_rows = []
+        i0 = 0
+        set_index = 0
+        for fi, (f, xs) in enumerate(zip(fluids, cfg.fluid_x)):
+            sl = slice(i0, i0 + len(xs))
+            st["x"][sl] = xs
+            st["v"][sl] = f.velocity
+            st["m"][sl] = f.rho0 * f.fill.spacing**2
+            st["rho"][sl] = f.rho0
+            st["mat"][sl] = fi
+            st["kind"][sl] = 0
+            st["set"][sl] = set_index
+            st.sets.append(SetInfo(f.name, set_index, "fluid", ("x", "v", "rho", "p", "m", "id")))
+            self.set_prm_rows.append(np.zeros(1))
+            set_index += 1
+            i0 += len(xs)
+        for ws in cfg.walls:
+            sl = slice(i0, i0 + len(ws.x))
+            fl = fluids[ws.fluid_index]
+            sp = ws.config.spacing or dx
+            st["x"][sl] = ws.x
+            st["v"][sl] = ws.config.velocity
+            st["m"][sl] = fl.rho0 * sp**2
+            st["rho"][sl] = fl.rho0
+            st["mat"][sl] = ws.fluid_index
+            st["kind"][sl] = kind_of[type(ws.model)]
+            st["set"][sl] = set_index
+            if self.needs_geometry:
+                st["wall_normal"][sl] = ws.normal
+                st["wall_depth"][sl] = ws.depth
+            fields = ("x", "v", "m", "id") + (("rho", "p") if ws.model.in_pressure else ())
+            st.sets.append(SetInfo(ws.config.name, set_index, "wall", fields, {"model": ws.model.name}))
+            self.set_prm_rows.append(ws.model.set_params({"spacing": sp, "c0": self.c0[ws.fluid_index],
+                                                          "rho0": fl.rho0, "h": self.h}))
+            set_index += 1
+            i0 += len(ws.x)
+        st["id"][:] = np.arange(n)
+        width = max(len(r) for r in self.set_prm_rows)
+        self.set_prm = np.zeros((len(self.set_prm_rows), width))
+        for i, r in enumerate(self.set_prm_rows):
+            self.set_prm[i, : len(r)] = r
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p")]
+
+        source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models)
+        self.source = source
+        self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
+        self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
+        self._snap = None
+        self._snap_stamp = (0, 0.0)
+        self._step = 0
+        self._time = 0.0
+        self._dt_next = None
+
+    # -- the stages -------------------------------------------------------------------
+    def _predict(self, dt):
+        st = self.store
+        I.kick_drift(st["x"], st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
+
+    def _wrap(self, dt):
+        I.wrap(self.store["x"], self.lo, self.length, self.per[0], self.per[1])
+
+    def _neighbours(self, dt=0.0):
+        st = self.store
+        order = self.grid.bin(st["x"])
+        st.permute(order, self.permuted)
+
+    def _pressure(self, dt=0.0):
+        st = self.store
+        self.mod.pressure(st["rho"], st["mat"], self.eos_prm, st["p"])
+
+    def _rates(self, dt=0.0):
+        st = self.store
+        g = self.grid
+        wn = st["wall_normal"] if self.needs_geometry else _EMPTY2
+        wd = st["wall_depth"] if self.needs_geometry else _EMPTY1
+        self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+                       self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"], st["m"], st["kind"],
+                       st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
+                       self.g[0], self.g[1], st["a"], st["drho"])
+
+    def _correct(self, dt):
+        st = self.store
+        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
+        self._dt_next = None
+
+    def step(self, dt):
+        """One whole step (what the plan's stages do in order); used by benchmarks."""
+        for stage in self.stages():
+            if stage.run is not None:
+                stage.run(dt)
+
+    def stages(self) -> list[Stage]:
+        names = self.component_names()
+        walls = [f"wall: {m.name}" for m in self.wall_models]
+        out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"], "v += dt/2 a, rho += dt/2 drho, x += dt v", self._predict)]
+        if any(self.per):
+            axes = ", ".join(a for a, p in zip("xy", self.per) if p)
+            out.append(Stage("sph", "boundaries", "periodic_wrap", [], f"wrap positions along {axes}", self._wrap))
+        out.append(Stage("sph", "neighbours", "cell_list", [],
+                         f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.rc:.4g} m; "
+                         "arrays reordered by cell", self._neighbours))
+        out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
+        terms = [names["density"], "pressure gradient"] + ([names["viscosity"]] if self.viscosity else []) + walls
+        if any(self.g):
+            terms.append("body force")
+        out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
+                         "one fused gather loop: d(rho)/dt and acceleration of each particle", self._rates))
+        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], "v += dt/2 a, rho += dt/2 drho", self._correct))
+        out.append(Stage("sph", "check", "blow_up_check", [],
+                         "NaN/inf, density ratio, Mach number, particles leaving the domain (run by the loop after each step)"))
+        return out
+
+    def skipped(self) -> list[Skipped]:
+        out = []
+        if not any(self.per):
+            out.append(Skipped("sph", "periodic_wrap", "no periodic axis in [domain].periodic"))
+        if self.viscosity is None:
+            out.append(Skipped("sph", "viscosity term", "no [sph].viscosity named"))
+        if not any(self.g):
+            out.append(Skipped("sph", "body force", "[body_force].acceleration is zero"))
+        if not self.wall_models:
+            out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
+        if not self.needs_geometry:
+            out.append(Skipped("sph", "wall_normal, wall_depth fields", "no wall model needs wall geometry"))
+        if self.density.kind == "rate":
+            out.append(Skipped("sph", "density summation pass", f"density scheme {self.density.name!r} is a rate in the pair loop"))
+        return out
+
+    def component_names(self) -> dict:
+        out = {"kernel": f"kernel: {self.kernel.name}", "density": f"density: {self.density.name}",
+               "eos": f"eos: {self.eos.name}"}
+        if self.viscosity is not None:
+            out["viscosity"] = f"viscosity: {self.viscosity.name}"
+        return out
+
+    def components_used(self):
+        used = [("phase", "sph"), ("kernel", self.kernel.name), ("density", self.density.name), ("eos", self.eos.name)]
+        if self.viscosity is not None:
+            used.append(("viscosity", self.viscosity.name))
+        used += [("wall", m.name) for m in self.wall_models]
+        return used
+
+    # -- loop interface ---------------------------------------------------------------
+    def prime(self):
+        self._neighbours()
+        self._pressure()
+        self._rates()
+        self._save_snapshot(0, 0.0)
+
+    def stable_dt(self) -> float:
+        ts = self.ts
+        if ts.fixed is not None:
+            return ts.fixed
+        st = self.store
+        vmax, cmax, amax = self.mod.limits(st["v"], st["a"], st["rho"], st["kind"], st["mat"], self.eos_prm)
+        h = self.h
+        dt = ts.cfl * h / (cmax + vmax)
+        numax = float(self.nu.max())
+        if numax > 0:
+            dt = min(dt, ts.viscous * h * h / numax)
+        if amax > 0:
+            dt = min(dt, ts.force * math.sqrt(h / amax))
+        if ts.max is not None:
+            dt = min(dt, ts.max)
+        return dt
+
+    def check(self, step: int, time: float) -> None:
+        st = self.store
+        lim = self.limits_cfg
+        code, i = I.health(st["x"], st["v"], st["rho"], st["kind"], self.evolves, st["mat"], self.rho0, self.c0,
+                           self.lo, self.hi, self.per[0], self.per[1], lim.min_density_ratio,
+                           lim.max_density_ratio, lim.max_mach)
+        if code == I.OK:
+            if step % SNAPSHOT_EVERY == 0:
+                self._save_snapshot(step, time)
+            return
+        raise SimulationError(self._blow_up_message(code, i, step, time))
+
+    def _blow_up_message(self, code, i, step, time) -> str:
+        st = self.store
+        set_name = st.sets[int(st["set"][i])].name
+        pid = int(st["id"][i])
+        mat = int(st["mat"][i])
+        lim = self.limits_cfg
+        x = st["x"][i]
+        v = st["v"][i]
+        rho = st["rho"][i]
+        what = {
+            I.NONFINITE_X: f"position x = ({x[0]:.4g}, {x[1]:.4g}) m is not finite",
+            I.NONFINITE_V: f"velocity v = ({v[0]:.4g}, {v[1]:.4g}) m/s is not finite",
+            I.NONFINITE_RHO: f"density rho = {rho} is not finite",
+            I.RHO_LOW: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, below "
+                       f"[limits].min_density_ratio = {lim.min_density_ratio:g}",
+            I.RHO_HIGH: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, above "
+                        f"[limits].max_density_ratio = {lim.max_density_ratio:g}",
+            I.TOO_FAST: f"speed |v| = {math.hypot(*v):.4g} m/s exceeds [limits].max_mach = {lim.max_mach:g} "
+                        f"times c0 = {self.c0[mat]:.4g} m/s",
+            I.LEFT_DOMAIN: f"position x = ({x[0]:.4g}, {x[1]:.4g}) m left the domain box on a non-periodic side",
+        }[code]
+        return (f"numerical blow-up at step {step}, t = {time:.6g} s: particle set {set_name!r}, particle id {pid}: "
+                f"{what}. Usual causes: a time step above the stable limit ([time_step]), a sound speed too low "
+                "for the flow, or particles escaping through a wall.")
+
+    def _save_snapshot(self, step, time):
+        self._snap = self.store.snapshot(self.permuted + ["p"])
+        self._snap_stamp = (step, time)
+
+    def restore_last_good(self):
+        if self._snap is not None:
+            for k, a in self._snap.items():
+                self.store.arrays[k] = a
+
+    def last_good_stamp(self):
+        return self._snap_stamp
+
+    # -- output -----------------------------------------------------------------------
+    def layout(self) -> dict:
+        st = self.store
+        return {s.name: {f: (st.specs[f].shape, st.specs[f].dtype) for f in s.output_fields} for s in st.sets}
+
+    def frame(self) -> dict:
+        st = self.store
+        out = {}
+        sets = st["set"]
+        for s in st.sets:
+            idx = np.nonzero(sets == s.index)[0]
+            idx = idx[np.argsort(st["id"][idx], kind="stable")]
+            out[s.name] = {f: st[f][idx] for f in s.output_fields}
+        return out

@@ -1,0 +1,112 @@
+"""Wall models: how boundary particles act on fluid particles.
+
+A wall component declares
+
+* ``in_pressure``: the wall particles take part in the fluid's continuity and
+  pressure-gradient sums, and their own density evolves by the continuity equation
+  (pressure from the fluid's EOS);
+* ``needs_geometry``: the wall particles carry the wall normal ``n`` (pointing into
+  the fluid) and their distance ``d`` behind the wall surface;
+* ``velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm)`` (``@njit``): the velocity
+  the wall particle b shows fluid particle a in the viscous term;
+* ``force(rx, ry, r, h, prm)`` (``@njit``, only where ``has_force``): an extra
+  acceleration of a;
+* ``set_params(info)``: its float64 parameter row, from its parameters and the scene
+  (``info``: spacing, c0, rho0 of the fluid it bounds, h).
+"""
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from quanta.component import Component, Params
+
+
+class WallModel(Component):
+    role = "wall"
+    in_pressure: ClassVar[bool] = False
+    needs_geometry: ClassVar[bool] = False
+    has_force: ClassVar[bool] = False
+
+    def set_params(self, info: dict) -> np.ndarray:
+        return np.zeros(1)
+
+
+# ---- Morris, Fox & Zhu (1997): fictitious no-slip velocity --------------------------
+
+
+@njit(cache=True, fastmath=True)
+def morris_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
+    d_a = rx * nx + ry * ny - d_b  # distance of a from the wall surface
+    beta = prm[0]
+    if d_a > 1e-12 * d_b:
+        beta = min(prm[0], 1.0 + d_b / d_a)
+    # v_a - v_b_eff = beta (v_a - v_wall)
+    return vxa - beta * (vxa - vxb), vya - beta * (vya - vyb)
+
+
+class MorrisParams(Params):
+    beta_max: float = Field(10.0, ge=1.0, description="cap on 1 + d_b/d_a, the velocity extrapolation factor (-); Morris et al. used 1.5 (see docs)")
+
+
+class MorrisWall(WallModel):
+    """Boundary particles with fictitious velocities v_b = v_w - (d_b/d_a)(v_a - v_w), no slip (Morris et al. 1997)."""
+
+    name = "morris"
+    summary = "no-slip boundary particles with fictitious velocity (Morris, Fox & Zhu 1997)"
+    Params = MorrisParams
+    requires = {"sph.viscosity": "the fictitious wall velocity acts only through the viscous term"}
+    in_pressure = True
+    needs_geometry = True
+    velocity = staticmethod(morris_velocity)
+
+    def set_params(self, info):
+        return np.array([self.params.beta_max])
+
+
+# ---- Monaghan (1994): repulsive boundary particles ---------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def repulsive_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
+    if prm[4] > 0.5:  # no slip: the wall's own velocity
+        return vxb, vyb
+    return vxa, vya  # no viscous interaction
+
+
+@njit(cache=True, fastmath=True)
+def repulsive_force(rx, ry, r, h, prm):
+    r0 = prm[1]
+    if r >= r0:
+        return 0.0, 0.0
+    s = r0 / r
+    f = prm[0] * (s ** prm[2] - s ** prm[3]) / (r * r)
+    return f * rx, f * ry
+
+
+class RepulsiveParams(Params):
+    strength: float | None = Field(None, gt=0, description="D (m^2/s^2); default c0^2 of the fluid (the scale of its pressure over density)")
+    cutoff: float | None = Field(None, gt=0, description="r0 (m): the force acts for r < r0; default the particle spacing")
+    p1: float = Field(12.0, gt=0, description="repulsive exponent (-)")
+    p2: float = Field(4.0, gt=0, description="attractive exponent (-), p2 < p1")
+    no_slip: bool = Field(True, description="viscous interaction with the wall's velocity (no slip)")
+
+
+class RepulsiveWall(WallModel):
+    """Lennard-Jones-like repulsion f = D ((r0/r)^p1 - (r0/r)^p2) x_ab / r^2 for r < r0 (Monaghan 1994)."""
+
+    name = "repulsive"
+    summary = "repulsive boundary particles (Monaghan 1994)"
+    Params = RepulsiveParams
+    has_force = True
+    velocity = staticmethod(repulsive_velocity)
+    force = staticmethod(repulsive_force)
+
+    def set_params(self, info):
+        p = self.params
+        D = p.strength if p.strength is not None else info["c0"] ** 2
+        r0 = p.cutoff if p.cutoff is not None else info["spacing"]
+        return np.array([D, r0, p.p1, p.p2, 1.0 if p.no_slip else 0.0])

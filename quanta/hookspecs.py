@@ -1,0 +1,53 @@
+"""Every extension point of quanta, in one file.
+
+A plugin is any module or object with functions named like the hooks below and
+decorated with :data:`quanta.hookimpl`.  Installed packages announce their plugin
+module through the ``quanta`` entry-point group::
+
+    [project.entry-points.quanta]
+    my_coupling = "my_package.plugin"
+
+quanta's own physics (``plugins/quanta_sph`` ...) registers through the very same
+group.  Hooks are called at set-up time only (a pluggy call costs microseconds),
+never per particle or per step: plugins return *specifications* (component
+classes with pure ``@njit`` scalar functions) and the core compiles the loops.
+
+Each hook is documented in ``docs/hooks.md`` with an example; ``tests/test_hookspecs.py``
+fails when a hook here has no docs entry.
+"""
+from __future__ import annotations
+
+import pluggy
+
+hookspec = pluggy.HookspecMarker("quanta")
+hookimpl = pluggy.HookimplMarker("quanta")
+
+
+@hookspec
+def quanta_components():
+    """Return the components this plugin provides.
+
+    Called once, when a :class:`quanta.registry.Registry` loads its plugins.
+
+    Returns:
+        An iterable of :class:`quanta.component.Component` subclasses.  Each has a
+        ``role`` (the slot it fills, e.g. ``"kernel"``, ``"eos"``, ``"wall"``,
+        ``"phase"``), a ``name`` unique within its role, a one-line ``summary``,
+        and a pydantic ``Params`` model of its parameters (SI units).  Two
+        components with the same role and name are an error, whichever plugins
+        they come from: nothing is silently overridden.
+    """
+
+
+@hookspec
+def quanta_benchmarks():
+    """Return benchmark cases that ``quanta bench NAME`` can run.
+
+    Called when the ``quanta bench`` command is used.
+
+    Returns:
+        A mapping from benchmark name (e.g. ``"sph-throughput"``) to a
+        :class:`quanta.bench.Benchmark`: a callable taking keyword options
+        (``n``, ``threads``, ``steps``) and returning a mapping of figures to print,
+        plus a one-line ``summary``.
+    """

@@ -1,0 +1,149 @@
+"""The run file: HDF5, written so that a killed run keeps every frame.
+
+Layout (format ``quanta-run`` version 1)::
+
+    /                 attrs: format, format_version, quanta_version, scene_hash, scene_source
+    /provenance/scene_text      the scene as given (bytes)
+    /provenance/overrides       the --set overrides (JSON)
+    /provenance/plugins         every component used: role, name, distribution, version (JSON)
+    /times (k,)  /steps (k,)  /frame_kind (k,)    one row per frame; kind 0 = regular,
+                                                  1 = last good state before a blow-up,
+                                                  2 = state at an interruption
+    /sets/<name>/offsets (k+1,)  frame i of set <name> is rows offsets[i]:offsets[i+1]
+    /sets/<name>/<field>         rows of every frame, concatenated (x: (rows, 2) ...)
+    /events (e,)                 messages: completed, interrupted, blow-up (bytes)
+
+Every dataset exists before the file enters SWMR mode; a frame appends rows, then
+the offsets, then the time (a reader counts frames by ``times``), and flushes.
+With SWMR and a flush per frame a ``kill -9`` leaves a readable file (measured).
+The file is written with ``libver=("v110", "v114")``: files written with
+``libver="latest"`` by HDF5 2.0 do not open in VTK 9.7.  A killed file is still
+marked as open for writing; :func:`repair` copies it into a clean one (needed by
+ParaView, not by :func:`quanta.load`).
+"""
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from .xdmf import XdmfWriter, write_xdmf
+
+FORMAT = "quanta-run"
+FORMAT_VERSION = 1
+LIBVER = ("v110", "v114")
+EVENT_DTYPE = "S1024"
+
+
+class RunWriter:
+    """Append frames of named particle sets to one HDF5 file.
+
+    Args:
+        path: the output file (``.h5``); an XDMF sidecar is written next to it.
+        layout: set name -> field name -> (per-particle shape, dtype).
+        provenance: ``scene_text``, ``scene_hash``, ``scene_source``, ``overrides`` (list),
+            ``plugins`` (list of dicts), ``quanta_version``.
+    """
+
+    def __init__(self, path, layout: dict, provenance: dict, xdmf: bool = True):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.layout = layout
+        f = self.f = h5py.File(self.path, "w", libver=LIBVER)
+        f.attrs["format"] = FORMAT
+        f.attrs["format_version"] = FORMAT_VERSION
+        f.attrs["quanta_version"] = provenance.get("quanta_version", "")
+        f.attrs["scene_hash"] = provenance.get("scene_hash", "")
+        f.attrs["scene_source"] = provenance.get("scene_source", "")
+        prov = f.create_group("provenance")
+        prov.create_dataset("scene_text", data=np.frombuffer(provenance.get("scene_text", "").encode(), dtype=np.uint8))
+        prov.create_dataset("overrides", data=json.dumps(provenance.get("overrides", [])))
+        prov.create_dataset("plugins", data=json.dumps(provenance.get("plugins", [])))
+        self._times = f.create_dataset("times", (0,), maxshape=(None,), chunks=(256,), dtype="f8")
+        self._steps = f.create_dataset("steps", (0,), maxshape=(None,), chunks=(256,), dtype="i8")
+        self._kind = f.create_dataset("frame_kind", (0,), maxshape=(None,), chunks=(256,), dtype="i1")
+        self._events = f.create_dataset("events", (0,), maxshape=(None,), chunks=(16,), dtype=EVENT_DTYPE)
+        self._sets = {}
+        sets = f.create_group("sets")
+        for name, fields in layout.items():
+            g = sets.create_group(name)
+            off = g.create_dataset("offsets", (1,), maxshape=(None,), chunks=(256,), dtype="i8")
+            off[0] = 0
+            ds = {}
+            for field, (shape, dtype) in fields.items():
+                shape = tuple(shape)
+                ds[field] = g.create_dataset(field, (0,) + shape, maxshape=(None,) + shape,
+                                             chunks=(4096,) + shape, dtype=dtype)
+            self._sets[name] = (off, ds)
+        f.swmr_mode = True
+        self.nframes = 0
+        self._xdmf = XdmfWriter(self.path, layout) if xdmf else None
+
+    def write_frame(self, time: float, step: int, data: dict, kind: int = 0) -> None:
+        """Append one frame: ``data`` maps set name -> field name -> array."""
+        counts = {}
+        for name, (off, ds) in self._sets.items():
+            fields = data[name]
+            n = len(next(iter(fields.values())))
+            start = int(off[-1])
+            for field, d in ds.items():
+                d.resize((start + n,) + d.shape[1:])
+                d[start:start + n] = fields[field]
+            off.resize((self.nframes + 2,))
+            off[self.nframes + 1] = start + n
+            counts[name] = (start, n)
+        k = self.nframes
+        for d, value in ((self._steps, step), (self._kind, kind), (self._times, time)):
+            d.resize((k + 1,))
+            d[k] = value
+        self.f.flush()
+        self.nframes += 1
+        if self._xdmf is not None:
+            self._xdmf.add_frame(time, counts)
+
+    def event(self, message: str) -> None:
+        """Record a message (completion, interruption, blow-up) in the file."""
+        k = self._events.shape[0]
+        self._events.resize((k + 1,))
+        self._events[k] = message.encode("utf-8")[:1024]
+        self.f.flush()
+
+    def close(self) -> None:
+        if self.f.id.valid:
+            self.f.close()
+        if self._xdmf is not None:
+            self._xdmf.close()
+
+
+def repair(path) -> int:
+    """Copy a run file left marked open-for-write (by ``kill -9``) into a clean file, in place.
+
+    Returns the number of frames kept.  Rows written after the last complete frame are dropped.
+    """
+    path = Path(path)
+    with h5py.File(path, "r", swmr=True) as src:
+        k = src["times"].shape[0]
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".h5.tmp")
+        os.close(fd)
+        with h5py.File(tmp, "w", libver=LIBVER) as dst:
+            for key, value in src.attrs.items():
+                dst.attrs[key] = value
+            src.copy("provenance", dst)
+            for name in ("times", "steps", "frame_kind"):
+                dst.create_dataset(name, data=src[name][:k], maxshape=(None,), chunks=(256,))
+            dst.create_dataset("events", data=src["events"][:], maxshape=(None,), chunks=(16,), dtype=EVENT_DTYPE)
+            for set_name, g in src["sets"].items():
+                off = g["offsets"][: k + 1]
+                out = dst.create_group(f"sets/{set_name}")
+                out.create_dataset("offsets", data=off, maxshape=(None,), chunks=(256,))
+                for field, d in g.items():
+                    if field != "offsets":
+                        out.create_dataset(field, data=d[: off[-1]], maxshape=(None,) + d.shape[1:],
+                                           chunks=(4096,) + d.shape[1:])
+    os.replace(tmp, path)
+    write_xdmf(path)
+    return k

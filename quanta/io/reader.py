@@ -1,0 +1,84 @@
+"""Reading run files: ``quanta.load(path)``."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..errors import QuantaError
+from .hdf5 import FORMAT
+
+
+class Run:
+    """A run file opened for reading.
+
+    Attributes:
+        times: (k,) frame times (s).
+        steps: (k,) step number of each frame.
+        frame_kind: (k,) 0 regular, 1 last good state before a blow-up, 2 interrupted.
+        sets: names of the particle sets.
+        events: messages recorded by the run (completed, interrupted, blow-up).
+        scene_text, scene_hash, plugins, quanta_version: provenance.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        try:
+            f = h5py.File(self.path, "r")
+        except FileNotFoundError:
+            raise QuantaError(f"{self.path}: no such file") from None
+        except OSError:
+            try:  # a run killed while writing leaves the file marked open (SWMR): read it as such
+                f = h5py.File(self.path, "r", swmr=True)
+            except OSError as exc:
+                raise QuantaError(f"{self.path}: not a readable HDF5 file ({exc})") from None
+        with f:
+            if f.attrs.get("format") != FORMAT:
+                raise QuantaError(f"{self.path}: not a quanta run file (no format attribute {FORMAT!r})")
+            self.times = f["times"][:]
+            k = len(self.times)
+            self.steps = f["steps"][:k]
+            self.frame_kind = f["frame_kind"][:k]
+            self.events = [e.decode("utf-8", "replace") for e in f["events"][:]]
+            self.scene_text = f["provenance/scene_text"][:].tobytes().decode("utf-8")
+            self.plugins = json.loads(f["provenance/plugins"][()])
+            self.overrides = json.loads(f["provenance/overrides"][()])
+            self.scene_hash = str(f.attrs["scene_hash"])
+            self.quanta_version = str(f.attrs["quanta_version"])
+            self.sets = list(f["sets"].keys())
+            self._offsets = {s: f[f"sets/{s}/offsets"][: k + 1] for s in self.sets}
+            self.fields = {s: [n for n in f[f"sets/{s}"].keys() if n != "offsets"] for s in self.sets}
+        self._swmr = None
+
+    def __len__(self) -> int:
+        return len(self.times)
+
+    def _open(self):
+        try:
+            return h5py.File(self.path, "r")
+        except OSError:
+            return h5py.File(self.path, "r", swmr=True)
+
+    def frame(self, i: int) -> dict[str, dict[str, np.ndarray]]:
+        """Frame ``i`` (negative counts from the end): set name -> field name -> array."""
+        k = len(self.times)
+        if not -k <= i < k:
+            raise QuantaError(f"{self.path}: frame {i} out of range; the file has {k} frames")
+        i %= k
+        out = {}
+        with self._open() as f:
+            for s in self.sets:
+                a, b = self._offsets[s][i], self._offsets[s][i + 1]
+                out[s] = {name: f[f"sets/{s}/{name}"][a:b] for name in self.fields[s]}
+        return out
+
+    def nearest(self, t: float) -> int:
+        """Index of the frame whose time is closest to ``t``."""
+        return int(np.argmin(np.abs(self.times - t)))
+
+
+def load(path) -> Run:
+    """Open a run file written by ``quanta run``."""
+    return Run(path)

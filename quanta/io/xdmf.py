@@ -1,0 +1,109 @@
+"""XDMF sidecar: lets ParaView (no plugins) open a quanta run file.
+
+``run.xdmf`` sits next to ``run.h5`` and describes each frame as a spatial
+collection of one point cloud (Polyvertex) per particle set, every array a
+hyperslab of the concatenated datasets in the HDF5 file.  It is appended frame by
+frame (the closing tags are rewritten each time) and can be rebuilt from the HDF5
+file at any time with :func:`write_xdmf` (``quanta xdmf RUN.h5``).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import h5py
+
+_HEAD = '<?xml version="1.0" ?>\n<Xdmf Version="2.0">\n <Domain>\n  <Grid Name="run" GridType="Collection" CollectionType="Temporal">\n'
+_FOOT = "  </Grid>\n </Domain>\n</Xdmf>\n"
+_TYPES = {"f": ("Float", 8), "i": ("Int", 8), "u": ("UInt", 8)}
+
+
+def _slab(h5name, dataset, start, n, shape, dtype) -> str:
+    kind, prec = _TYPES.get(dtype.kind, ("Float", 8))
+    prec = dtype.itemsize
+    total_rows = "{TOTAL}"
+    if shape:
+        c = shape[0]
+        return (f'<DataItem ItemType="HyperSlab" Dimensions="{n} {c}" Type="HyperSlab">'
+                f'<DataItem Dimensions="3 2" Format="XML">{start} 0 1 1 {n} {c}</DataItem>'
+                f'<DataItem Dimensions="{total_rows} {c}" NumberType="{kind}" Precision="{prec}" Format="HDF">'
+                f'{h5name}:{dataset}</DataItem></DataItem>')
+    return (f'<DataItem ItemType="HyperSlab" Dimensions="{n}" Type="HyperSlab">'
+            f'<DataItem Dimensions="3 1" Format="XML">{start} 1 {n}</DataItem>'
+            f'<DataItem Dimensions="{total_rows}" NumberType="{kind}" Precision="{prec}" Format="HDF">'
+            f'{h5name}:{dataset}</DataItem></DataItem>')
+
+
+def frame_xml(h5name: str, layout: dict, time: float, counts: dict, total: int | None = None) -> str:
+    """XML of one frame; ``counts``: set -> (first row, rows); ``layout``: set -> field -> (shape, dtype)."""
+    import numpy as np
+
+    parts = [f'   <Grid Name="t={time:.6g}" GridType="Collection" CollectionType="Spatial">\n'
+             f'    <Time Value="{time:.17g}"/>\n']
+    for name, fields in layout.items():
+        start, n = counts[name]
+        rows = start + n
+        parts.append(f'    <Grid Name="{name}" GridType="Uniform">\n'
+                     f'     <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>\n')
+        shape, dtype = fields["x"]
+        parts.append('     <Geometry GeometryType="XY">'
+                     + _slab(h5name, f"/sets/{name}/x", start, n, tuple(shape), np.dtype(dtype)).replace("{TOTAL}", str(rows))
+                     + "</Geometry>\n")
+        for field, (shape, dtype) in fields.items():
+            if field == "x":
+                continue
+            kind = "Vector" if tuple(shape) else "Scalar"
+            parts.append(f'     <Attribute Name="{field}" AttributeType="{kind}" Center="Node">'
+                         + _slab(h5name, f"/sets/{name}/{field}", start, n, tuple(shape), np.dtype(dtype)).replace("{TOTAL}", str(rows))
+                         + "</Attribute>\n")
+        parts.append("    </Grid>\n")
+    parts.append("   </Grid>\n")
+    return "".join(parts)
+
+
+class XdmfWriter:
+    """Appends frames to ``<run>.xdmf`` beside the HDF5 file."""
+
+    def __init__(self, h5path: Path, layout: dict):
+        self.path = Path(h5path).with_suffix(".xdmf")
+        self.h5name = Path(h5path).name
+        self.layout = layout
+        self.fh = open(self.path, "w+", encoding="utf-8")
+        self.fh.write(_HEAD)
+        self.body_end = self.fh.tell()
+        self.fh.write(_FOOT)
+        self.fh.flush()
+
+    def add_frame(self, time: float, counts: dict) -> None:
+        self.fh.seek(self.body_end)
+        self.fh.write(frame_xml(self.h5name, self.layout, time, counts))
+        self.body_end = self.fh.tell()
+        self.fh.write(_FOOT)
+        self.fh.truncate()
+        self.fh.flush()
+
+    def close(self) -> None:
+        if not self.fh.closed:
+            self.fh.close()
+
+
+def write_xdmf(h5path) -> Path:
+    """Rebuild the XDMF sidecar of a run file from its contents."""
+    h5path = Path(h5path)
+    out = h5path.with_suffix(".xdmf")
+    try:
+        f = h5py.File(h5path, "r")
+    except OSError:
+        f = h5py.File(h5path, "r", swmr=True)
+    with f:
+        k = f["times"].shape[0]
+        layout = {name: {fld: (d.shape[1:], d.dtype) for fld, d in g.items() if fld != "offsets"}
+                  for name, g in f["sets"].items()}
+        offsets = {name: g["offsets"][: k + 1] for name, g in f["sets"].items()}
+        frames = [frame_xml(h5path.name, layout, float(f["times"][i]),
+                            {s: (int(o[i]), int(o[i + 1] - o[i])) for s, o in offsets.items()})
+                  for i in range(k)]
+    tmp = out.with_suffix(".xdmf.tmp")
+    tmp.write_text(_HEAD + "".join(frames) + _FOOT, encoding="utf-8")
+    os.replace(tmp, out)
+    return out

@@ -1,0 +1,151 @@
+"""Cell lists (the paper's linked-list method) in numba, aware of periodic axes.
+
+Particles are binned into square-ish cells no smaller than the interaction radius,
+with a counting sort; ``order`` lists particle indices cell by cell and
+``cell_start[c]:cell_start[c+1]`` is cell c's slice of it.  A phase may reorder its
+arrays by ``order`` each step so that the pair loop walks memory contiguously.
+Periodic axes are handled by cell offsets: a neighbour cell across the seam is
+visited with a shift of one box length, applied once per neighbour cell (no ghost
+particles).  Several particle sets share one grid when their positions are
+searched together (within and across sets).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+
+class CellGrid:
+    """A uniform grid over ``box`` with cells of at least ``radius``.
+
+    Args:
+        box: [[xmin, xmax], [ymin, ymax]] (m).
+        radius: the interaction (kernel support) radius (m).
+        periodic: (periodic_x, periodic_y).
+    """
+
+    def __init__(self, box, radius: float, periodic=(False, False)):
+        (x0, x1), (y0, y1) = box
+        self.lo = np.array([x0, y0], dtype=np.float64)
+        self.length = np.array([x1 - x0, y1 - y0], dtype=np.float64)
+        self.periodic = tuple(bool(p) for p in periodic)
+        self.radius = float(radius)
+        for axis in range(2):
+            if self.periodic[axis] and self.length[axis] < 2.0 * radius:
+                raise ValueError(
+                    f"periodic length {self.length[axis]:g} m along {'xy'[axis]} is shorter than twice "
+                    f"the interaction radius {radius:g} m"
+                )
+        self.n = np.array([max(1, int(math.floor(L / radius * (1 + 1e-12)))) for L in self.length], dtype=np.int64)
+        self.cell = self.length / self.n
+        self.inv_cell = 1.0 / self.cell
+        self.ncell = int(self.n[0] * self.n[1])
+        self.cell_start = np.zeros(self.ncell + 1, dtype=np.int64)
+
+    def bin(self, x: np.ndarray) -> np.ndarray:
+        """Bin positions (n, 2); fills ``cell_start`` and returns ``order`` (n,) int64."""
+        order = np.empty(x.shape[0], dtype=np.int64)
+        bin_particles(x, self.lo, self.inv_cell, self.n[0], self.n[1], self.cell_start, order)
+        return order
+
+    def pairs(self, x: np.ndarray) -> np.ndarray:
+        """All pairs (i < j) closer than ``radius`` (minimum image on periodic axes); (k, 2) int64.
+
+        For tests and set-up; the physics loops walk the cells directly.
+        """
+        order = self.bin(x)
+        xs = x[order]
+        pairs = cell_pairs(xs, self.cell_start, self.n[0], self.n[1], self.periodic[0], self.periodic[1],
+                           self.length[0], self.length[1], self.radius * self.radius)
+        out = order[pairs]
+        return np.sort(out, axis=1)
+
+
+@njit(cache=True)
+def bin_particles(x, lo, inv_cell, ncx, ncy, cell_start, order):
+    n = x.shape[0]
+    ncell = ncx * ncy
+    cell = np.empty(n, np.int64)
+    counts = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        cx = int(math.floor((x[i, 0] - lo[0]) * inv_cell[0]))
+        cy = int(math.floor((x[i, 1] - lo[1]) * inv_cell[1]))
+        cx = min(max(cx, 0), ncx - 1)
+        cy = min(max(cy, 0), ncy - 1)
+        c = cy * ncx + cx
+        cell[i] = c
+        counts[c + 1] += 1
+    for c in range(ncell):
+        counts[c + 1] += counts[c]
+    for c in range(ncell + 1):
+        cell_start[c] = counts[c]
+    for i in range(n):
+        c = cell[i]
+        order[counts[c]] = i
+        counts[c] += 1
+
+
+@njit(cache=True)
+def neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly):
+    """Index of the neighbour cell (cx+dcx, cy+dcy) and the shift to add to its
+    particles' positions; index -1 where it lies outside a non-periodic side."""
+    nx = cx + dcx
+    ny = cy + dcy
+    sx = 0.0
+    sy = 0.0
+    if nx < 0:
+        if not per_x:
+            return -1, 0.0, 0.0
+        nx += ncx
+        sx = -lx
+    elif nx >= ncx:
+        if not per_x:
+            return -1, 0.0, 0.0
+        nx -= ncx
+        sx = lx
+    if ny < 0:
+        if not per_y:
+            return -1, 0.0, 0.0
+        ny += ncy
+        sy = -ly
+    elif ny >= ncy:
+        if not per_y:
+            return -1, 0.0, 0.0
+        ny -= ncy
+        sy = ly
+    return ny * ncx + nx, sx, sy
+
+
+@njit(cache=True)
+def cell_pairs(x, cell_start, ncx, ncy, per_x, per_y, lx, ly, r2max):
+    out = []
+    for c in range(ncx * ncy):
+        cx = c % ncx
+        cy = c // ncx
+        for dcy in range(-1, 2):
+            for dcx in range(-1, 2):
+                nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
+                if nc < 0:
+                    continue
+                for i in range(cell_start[c], cell_start[c + 1]):
+                    for j in range(cell_start[nc], cell_start[nc + 1]):
+                        if j <= i:
+                            continue
+                        rx = x[i, 0] - (x[j, 0] + sx)
+                        ry = x[i, 1] - (x[j, 1] + sy)
+                        if rx * rx + ry * ry < r2max:
+                            out.append((i, j))
+    res = np.empty((len(out), 2), np.int64)
+    for k in range(len(out)):
+        res[k, 0] = out[k][0]
+        res[k, 1] = out[k][1]
+    return res
+
+
+@njit(cache=True, parallel=True)
+def take_rows(src, order, dst):
+    """dst[i] = src[order[i]] for 1-D or 2-D arrays (parallel)."""
+    for i in prange(order.shape[0]):
+        dst[i] = src[order[i]]

@@ -1,0 +1,90 @@
+"""The plan: the ordered stages of the calculation cycle for one scene.
+
+Phases (SPH, BPM, coupling, ...) contribute :class:`Stage` objects tagged with a
+position in the cycle (paper Fig. 12); the plan merges them in cycle order.  A
+stage with nothing to do is not in the plan: the phase reports it as skipped, with
+the reason, and ``quanta plan SCENE`` prints both lists.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+#: positions in the calculation cycle, in order
+CYCLE = (
+    "predict",      # first half of the integrator (kick, drift)
+    "boundaries",   # periodic wrap, inflow/outflow
+    "neighbours",   # cell lists
+    "density",      # summation density passes
+    "eos",          # pressure from density
+    "rates",        # SPH pair loop
+    "contacts",     # BPM contacts and bonds
+    "coupling",     # interaction between phases
+    "correct",      # second half of the integrator
+    "check",        # blow-up detection
+)
+
+
+@dataclass
+class Stage:
+    """One stage of the cycle.
+
+    Attributes:
+        phase: the phase that runs it (e.g. ``"sph"``).
+        slot: its position in :data:`CYCLE`.
+        name: a short name.
+        components: the components it runs, as ``"role: name"`` strings.
+        detail: what it does, for ``quanta plan``.
+        run: called with the step ``dt`` (s).
+    """
+
+    phase: str
+    slot: str
+    name: str
+    components: list[str] = field(default_factory=list)
+    detail: str = ""
+    run: Callable[[float], None] | None = None
+
+
+@dataclass
+class Skipped:
+    phase: str
+    name: str
+    reason: str
+
+
+@dataclass
+class Plan:
+    stages: list[Stage]
+    skipped: list[Skipped]
+    fields: dict[str, list[str]] = field(default_factory=dict)  # phase -> allocated fields
+
+    @classmethod
+    def merge(cls, phases) -> "Plan":
+        stages, skipped, fields = [], [], {}
+        for ph in phases:
+            stages += ph.stages()
+            skipped += ph.skipped()
+            fields[ph.name] = sorted(ph.store.arrays)
+        for s in stages:
+            if s.slot not in CYCLE:
+                raise ValueError(f"stage {s.name!r} of phase {s.phase!r} has unknown slot {s.slot!r}")
+        stages.sort(key=lambda s: CYCLE.index(s.slot))  # stable: a phase's order within a slot is kept
+        return cls(stages, skipped, fields)
+
+    def describe(self) -> str:
+        lines = ["Calculation cycle, per step:"]
+        for i, s in enumerate(self.stages, 1):
+            comps = f" [{', '.join(s.components)}]" if s.components else ""
+            lines.append(f"  {i:2d}. {s.phase}.{s.name}{comps}")
+            if s.detail:
+                lines.append(f"      {s.detail}")
+        lines.append("Left out:")
+        if not self.skipped:
+            lines.append("  (nothing)")
+        for s in self.skipped:
+            lines.append(f"  - {s.phase}.{s.name}: {s.reason}")
+        lines.append("Fields allocated:")
+        for phase, names in self.fields.items():
+            lines.append(f"  {phase}: {', '.join(names)}")
+        return "\n".join(lines)

@@ -1,0 +1,146 @@
+"""The registry: which components are installed, by role and name.
+
+A :class:`Registry` owns its own pluggy plugin manager (there is no module-global
+state: two registries in one process are independent).  By default it loads every
+plugin announced in the ``quanta`` entry-point group -- quanta's own physics and
+third-party packages alike.
+"""
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+
+import pluggy
+
+from . import hookspecs
+from .component import Component
+from .errors import RegistryError
+
+ENTRY_POINT_GROUP = "quanta"
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A registered component and who provides it."""
+
+    component: type[Component]
+    plugin: str
+    distribution: str
+    version: str
+
+    @property
+    def role(self) -> str:
+        return self.component.role
+
+    @property
+    def name(self) -> str:
+        return self.component.name
+
+    def as_dict(self) -> dict:
+        return {
+            "role": self.role,
+            "name": self.name,
+            "summary": self.component.describe(),
+            "plugin": self.plugin,
+            "distribution": self.distribution,
+            "version": self.version,
+        }
+
+
+class Registry:
+    """Components by role and name, collected from plugins through pluggy.
+
+    Args:
+        entry_points: load the plugins announced in the ``quanta`` entry-point group.
+        plugins: further plugin objects (modules or instances with hook implementations)
+            to register, for example in tests.
+    """
+
+    def __init__(self, entry_points: bool = True, plugins=()):
+        self.pm = pluggy.PluginManager("quanta")
+        self.pm.add_hookspecs(hookspecs)
+        if entry_points:
+            self.pm.load_setuptools_entrypoints(ENTRY_POINT_GROUP)
+        for plugin in plugins:
+            self.pm.register(plugin)
+        self._entries: dict[tuple[str, str], Entry] = {}
+        self._collect()
+
+    # -- building -----------------------------------------------------------------
+    def register(self, plugin, name: str | None = None) -> None:
+        """Register one more plugin object and collect its components."""
+        self.pm.register(plugin, name=name)
+        self._collect()
+
+    def _provider(self, plugin) -> tuple[str, str]:
+        for plug, dist in self.pm.list_plugin_distinfo():
+            if plug is plugin:
+                return dist.project_name, dist.version
+        return "(registered in code)", ""
+
+    def _collect(self) -> None:
+        entries: dict[tuple[str, str], Entry] = {}
+        for impl in self.pm.hook.quanta_components.get_hookimpls():
+            plugin_name = self.pm.get_name(impl.plugin) or repr(impl.plugin)
+            dist, version = self._provider(impl.plugin)
+            for comp in impl.function() or ():
+                if not (isinstance(comp, type) and issubclass(comp, Component)):
+                    raise RegistryError(
+                        f"plugin {plugin_name!r} returned {comp!r} from quanta_components; "
+                        "expected a quanta.component.Component subclass"
+                    )
+                if not comp.role or not comp.name:
+                    raise RegistryError(f"component {comp.__qualname__} of plugin {plugin_name!r} has no role or name")
+                key = (comp.role, comp.name)
+                if key in entries:
+                    other = entries[key]
+                    raise RegistryError(
+                        f"two components named {comp.name!r} for role {comp.role!r}: "
+                        f"{other.component.__module__}.{other.component.__qualname__} (plugin {other.plugin!r}, "
+                        f"{other.distribution}) and {comp.__module__}.{comp.__qualname__} (plugin {plugin_name!r}, "
+                        f"{dist}); rename one of them"
+                    )
+                entries[key] = Entry(comp, plugin_name, dist, version)
+        self._entries = entries
+
+    # -- lookup ---------------------------------------------------------------------
+    def roles(self) -> list[str]:
+        return sorted({role for role, _ in self._entries})
+
+    def names(self, role: str) -> list[str]:
+        return sorted(name for r, name in self._entries if r == role)
+
+    def entries(self, role: str | None = None) -> list[Entry]:
+        return [e for (r, _), e in sorted(self._entries.items()) if role is None or r == role]
+
+    def entry(self, role: str, name: str) -> Entry:
+        try:
+            return self._entries[(role, name)]
+        except KeyError:
+            raise RegistryError(self.unknown_message(role, name)) from None
+
+    def get(self, role: str, name: str) -> type[Component]:
+        """The component class registered for ``role`` under ``name``."""
+        return self.entry(role, name).component
+
+    def has(self, role: str, name: str) -> bool:
+        return (role, name) in self._entries
+
+    def unknown_message(self, role: str, name: str) -> str:
+        installed = self.names(role)
+        if not installed:
+            return f"no {role} component is installed (looked for {name!r})"
+        msg = f"unknown {role} {name!r}; installed: {', '.join(installed)}"
+        close = difflib.get_close_matches(str(name), installed, n=1, cutoff=0.5)
+        if close:
+            msg += f"; did you mean {close[0]!r}?"
+        return msg
+
+    def benchmarks(self) -> dict:
+        out: dict = {}
+        for impl in self.pm.hook.quanta_benchmarks.get_hookimpls():
+            for key, bench in (impl.function() or {}).items():
+                if key in out:
+                    raise RegistryError(f"two benchmarks named {key!r}")
+                out[key] = bench
+        return out

@@ -1,0 +1,176 @@
+"""Load a scene from TOML (or a dict), apply ``--set`` overrides, validate everything.
+
+All problems of one file are collected and raised together as one
+:class:`quanta.errors.SceneError`.
+"""
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import Problem, SceneError
+from ..registry import Registry
+from .schema import CORE_KEYS, CoreConfig
+from .validate import join, validate_model
+
+
+@dataclass
+class Scene:
+    """A validated scene.
+
+    Attributes:
+        source: the file it came from (or ``"<python>"``); used in every message.
+        text: the scene text as given (TOML), recorded in the output for provenance.
+        raw: the data after overrides (plain dicts and lists).
+        core: the validated core tables (run, domain, time_step, body_force, limits).
+        phases: phase name -> that phase plugin's validated configuration.
+        registry: the registry the components were looked up in.
+    """
+
+    source: str
+    text: str
+    raw: dict
+    core: CoreConfig
+    phases: dict[str, Any]
+    registry: Registry
+    overrides: list[str] = field(default_factory=list)
+
+    @property
+    def hash(self) -> str:
+        """SHA-256 of the scene data after overrides (canonical JSON)."""
+        blob = json.dumps(self.raw, sort_keys=True, default=str).encode()
+        return hashlib.sha256(blob).hexdigest()
+
+    @classmethod
+    def from_dict(cls, data: dict, registry: Registry | None = None, source: str = "<python>",
+                  overrides=()) -> "Scene":
+        """Build and validate a scene from a dict shaped like the TOML file."""
+        text = _to_toml_text(data)
+        return _build(copy.deepcopy(data), text, source, registry, list(overrides))
+
+    @classmethod
+    def from_toml(cls, path, registry: Registry | None = None, overrides=()) -> "Scene":
+        return load_scene(path, overrides=overrides, registry=registry)
+
+
+def load_scene(path, overrides=(), registry: Registry | None = None) -> Scene:
+    """Read ``path`` (TOML), apply ``overrides`` (``"dotted.key=value"``) and validate."""
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError([Problem(file, "", None, "file not found")]) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError([Problem(file, "", None, f"cannot read the file as UTF-8 text ({exc})")]) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError([Problem(file, "", None, f"not a valid TOML file: {exc}")]) from None
+    return _build(data, text, file, registry, list(overrides))
+
+
+def _build(data: dict, text: str, file: str, registry: Registry | None, overrides: list[str]) -> Scene:
+    registry = registry if registry is not None else Registry()
+    problems: list[Problem] = []
+    problems += apply_overrides(data, overrides, file)
+
+    phase_entries = registry.entries("phase")
+    owned = {key: e.component for e in phase_entries for key in e.component.keys}
+    accepted = sorted(set(CORE_KEYS) | set(owned))
+    for key in data:
+        if key not in accepted:
+            close = difflib.get_close_matches(key, accepted, n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            problems.append(Problem(file, key, data[key], f"unknown table; accepted: {', '.join(accepted)}{hint}"))
+
+    core_raw = {k: data[k] for k in CORE_KEYS if k in data}
+    core, core_problems = validate_model(core_raw, CoreConfig, "", file)
+    problems += core_problems
+
+    phases: dict[str, Any] = {}
+    for entry in phase_entries:
+        phase_cls = entry.component
+        sub = {k: data[k] for k in phase_cls.keys if k in data}
+        if not sub:
+            continue
+        config, phase_problems = phase_cls.validate_scene(sub, core, registry, file)
+        problems += phase_problems
+        phases[phase_cls.name] = config
+    if not phases and not problems:
+        names = ", ".join(f"[{k}]" for k in sorted(owned)) or "(no phase plugins installed)"
+        problems.append(Problem(file, "", None, f"the scene has no particles; add one of {names}"))
+    if problems:
+        raise SceneError(problems)
+    return Scene(file, text, data, core, phases, registry, overrides)
+
+
+def _parse_value(text: str):
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text  # a bare word: take it as a string
+
+
+def apply_overrides(data: dict, overrides, file: str) -> list[Problem]:
+    """Apply ``"a.b.c=value"`` overrides in place; ``value`` is read as a TOML value.
+
+    A list of tables (``[[fluid]]``) is indexed by position (``fluid.0.rho0``) or by
+    the ``name`` of its entry (``fluid.water.rho0``).
+    """
+    problems = []
+    for item in overrides:
+        key, sep, value_text = item.partition("=")
+        key = key.strip()
+        where = f"--set {key}"
+        if not sep or not key:
+            problems.append(Problem(file, where, item, "expected --set dotted.key=value"))
+            continue
+        value = _parse_value(value_text.strip())
+        node: Any = data
+        parts = key.split(".")
+        ok = True
+        for i, part in enumerate(parts[:-1]):
+            if isinstance(node, list):
+                idx = _list_index(node, part)
+                if idx is None:
+                    problems.append(Problem(file, where, value, f"{'.'.join(parts[:i])} is a list: use an index 0..{len(node) - 1} or an entry's name"))
+                    ok = False
+                    break
+                node = node[idx]
+            elif isinstance(node, dict):
+                node = node.setdefault(part, {})
+            else:
+                ok = False
+                problems.append(Problem(file, where, value, f"{'.'.join(parts[:i])} is a value, not a table"))
+                break
+        if not ok:
+            continue
+        last = parts[-1]
+        if isinstance(node, dict):
+            node[last] = value
+        elif isinstance(node, list) and _list_index(node, last) is not None:
+            node[_list_index(node, last)] = value
+        else:
+            problems.append(Problem(file, where, value, f"{'.'.join(parts[:-1])} is not a table"))
+    return problems
+
+
+def _list_index(node: list, part: str):
+    if part.isdigit() and int(part) < len(node):
+        return int(part)
+    for i, item in enumerate(node):
+        if isinstance(item, dict) and item.get("name") == part:
+            return i
+    return None
+
+
+def _to_toml_text(data: dict) -> str:
+    """A readable record of a dict scene (JSON; TOML writing is not in the stdlib)."""
+    return "# scene built in Python (JSON)\n" + json.dumps(data, indent=2, default=str)
