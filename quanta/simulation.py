@@ -158,7 +158,7 @@ class Simulation:
             raise
         finally:
             self._restore_sigint(old_handler)
-            bar.close()
+            bar.close(self.time, self.step)
             if writer:
                 writer.close()
         return RunResult(status, self.step, self.time, _time.perf_counter() - wall0,
@@ -202,8 +202,11 @@ class _Progress:
             self.bar.n = t
             self.bar.set_postfix_str(f"step {step}, dt {dt:.3g} s", refresh=True)
 
-    def close(self):
+    def close(self, t=None, step=None):
         if self.bar is not None:
+            if t is not None:
+                self.bar.n = t
+                self.bar.set_postfix_str(f"step {step}", refresh=False)
             self.bar.refresh()
             self.bar.close()
 

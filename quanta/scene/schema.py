@@ -37,8 +37,8 @@ class RunConfig(Params):
     @model_validator(mode="after")
     def _times(self):
         for t in self.output_times:
-            if t < 0 or t > self.end_time:
-                raise ValueError(f"output_times must lie in [0, end_time = {self.end_time}]; got {t}")
+            if t < 0:
+                raise ValueError(f"output_times must not be negative; got {t} (times after end_time are ignored)")
         return self
 
 

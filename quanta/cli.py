@@ -1,0 +1,152 @@
+"""The ``quanta`` command line: run | plan | plugins | plot | bench | repair | xdmf."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from .errors import QuantaError
+
+
+def _fail(exc: QuantaError):
+    click.echo(f"error: {exc}", err=True)
+    sys.exit(exc.exit_code)
+
+
+class _Group(click.Group):
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except QuantaError as exc:
+            _fail(exc)
+
+
+@click.group(cls=_Group)
+@click.version_option(package_name="quanta")
+def main():
+    """quanta: 2D multiphysics particle simulation (BPM solids, WCSPH fluids, coupling)."""
+
+
+_set_option = click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+                           help="override a scene value, e.g. --set run.end_time=0.5 (repeatable)")
+
+
+@main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="output HDF5 file (default: SCENE name with .h5, next to the current directory)")
+@_set_option
+@click.option("--progress/--no-progress", default=None, help="show a progress bar (default: [run].progress)")
+@click.option("--threads", type=int, default=None, help="numba threads (default: [run].threads or all cores)")
+def run(scene, output, overrides, progress, threads):
+    """Run SCENE (a TOML file) and write OUTPUT (HDF5 + XDMF sidecar for ParaView)."""
+    from .scene import load_scene
+    from .simulation import Simulation
+
+    overrides = list(overrides)
+    if threads is not None:
+        overrides.append(f"run.threads={threads}")
+    sc = load_scene(scene, overrides=overrides)
+    output = output or Path(scene).with_suffix(".h5").name
+    sim = Simulation(sc)
+    try:
+        result = sim.run(output=output, progress=progress)
+    except QuantaError as exc:
+        click.echo(f"error: {exc}", err=True)
+        click.echo(f"output kept: {output} (every frame written so far, plus the last good state as the last frame)", err=True)
+        sys.exit(exc.exit_code)
+    click.echo(f"{result.status}: {result.steps} steps to t = {result.time:.6g} s in {result.wall_time:.2f} s wall; "
+               f"{result.frames} frames in {result.output} (open {Path(result.output).with_suffix('.xdmf')} in ParaView)")
+    if result.status == "interrupted":
+        sys.exit(130)
+
+
+@main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@_set_option
+def plan(scene, overrides):
+    """Print the calculation cycle SCENE would run, and what was left out and why."""
+    from .scene import load_scene
+    from .simulation import Simulation
+
+    sim = Simulation(load_scene(scene, overrides=list(overrides)))
+    click.echo(sim.plan.describe())
+
+
+@main.command()
+@click.option("--json", "as_json", is_flag=True, help="print JSON")
+def plugins(as_json):
+    """List every installed component: role, name, summary, distribution and version."""
+    from .registry import Registry
+
+    entries = [e.as_dict() for e in Registry().entries()]
+    if as_json:
+        click.echo(json.dumps(entries, indent=2))
+        return
+    w = max((len(e["role"]) for e in entries), default=4)
+    n = max((len(e["name"]) for e in entries), default=4)
+    for e in entries:
+        click.echo(f"{e['role']:<{w}}  {e['name']:<{n}}  {e['summary']}  ({e['distribution']} {e['version']})")
+
+
+@main.command()
+@click.argument("run_file", type=click.Path(dir_okay=False))
+@click.option("--field", "field", default="v", show_default=True, help="field to colour by (vectors: magnitude)")
+@click.option("--frame", "frame", type=int, default=-1, show_default=True, help="frame index (negative from the end)")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="PNG file to write")
+def plot(run_file, field, frame, output):
+    """Write a PNG of the particles of RUN_FILE coloured by a field."""
+    from .plotting import plot_frame
+
+    out = plot_frame(run_file, field, frame, output)
+    click.echo(f"wrote {out}")
+
+
+@main.command()
+@click.argument("name", required=False)
+@click.option("--n", type=int, default=None, help="number of particles")
+@click.option("--threads", type=int, default=None, help="numba threads")
+@click.option("--steps", type=int, default=None, help="number of timed steps")
+def bench(name, n, threads, steps):
+    """Run benchmark NAME and print its figures (no name: list benchmarks)."""
+    from .registry import Registry
+
+    benches = Registry().benchmarks()
+    if not name:
+        for key, b in sorted(benches.items()):
+            click.echo(f"{key}: {b.summary}")
+        return
+    if name not in benches:
+        import difflib
+
+        close = difflib.get_close_matches(name, list(benches), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise QuantaError(f"unknown benchmark {name!r}; available: {', '.join(sorted(benches))}{hint}")
+    opts = {k: v for k, v in (("n", n), ("threads", threads), ("steps", steps)) if v is not None}
+    for line in benches[name](**opts):
+        click.echo(line)
+
+
+@main.command()
+@click.argument("run_file", type=click.Path(exists=True, dir_okay=False))
+def repair(run_file):
+    """Make a run file killed mid-run (kill -9) openable by ParaView: copies it into a clean file."""
+    from .io import repair as _repair
+
+    k = _repair(run_file)
+    click.echo(f"{run_file}: {k} complete frames kept; XDMF sidecar rewritten")
+
+
+@main.command()
+@click.argument("run_file", type=click.Path(exists=True, dir_okay=False))
+def xdmf(run_file):
+    """Rewrite the XDMF sidecar (for ParaView) of a run file."""
+    from .io.xdmf import write_xdmf
+
+    click.echo(f"wrote {write_xdmf(run_file)}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
