@@ -1,0 +1,159 @@
+"""Compare a Poiseuille run with the exact start-up solution; optionally a convergence study.
+
+    python examples/poiseuille/compare.py poiseuille.h5            # errors + poiseuille.png
+    python examples/poiseuille/compare.py --convergence            # three resolutions, run times
+
+Errors are relative L2 norms of the x-velocity of every fluid particle against the
+exact series solution at the particle's own y (Morris, Fox & Zhu 1997, eq. 21).
+Required (issue 2): <= 1 % at t = 0.0225, 0.1125, 0.225 s and <= 0.5 % at steady state (t >= 2 s).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import quanta
+from quanta_sph.exact import poiseuille_startup, relative_l2
+
+HERE = Path(__file__).resolve().parent
+SCENE = HERE / "scene.toml"
+TIMES = (0.0225, 0.1125, 0.225)
+STEADY = 2.0
+LIMITS = {0.0225: 0.01, 0.1125: 0.01, 0.225: 0.01, "steady": 0.005}
+
+
+def problem(run):
+    """Force, gap, nu of the run, from its own recorded scene."""
+    import tomllib
+
+    sc = tomllib.loads(run.scene_text)
+    from quanta.scene import apply_overrides
+
+    apply_overrides(sc, run.overrides, "<run>")
+    force = sc["body_force"]["acceleration"][0]
+    fluid = sc["fluid"][0]
+    (y0, y1) = fluid["fill"]["rectangle"][1]
+    return force, y1 - y0, fluid["nu"], y0
+
+
+def errors(path) -> dict:
+    run = quanta.load(path)
+    force, gap, nu, y0 = problem(run)
+    out = {}
+    wanted = [(t, t) for t in TIMES]
+    if run.times[-1] >= STEADY - 1e-9:
+        wanted.append(("steady", run.times[-1]))
+    for key, t in wanted:
+        i = run.nearest(t)
+        if abs(run.times[i] - t) > 1e-9 * max(1.0, t):
+            continue
+        d = run.frame(i)["water"]
+        y = d["x"][:, 1] - y0
+        out[key] = (run.times[i], relative_l2(d["v"][:, 0], poiseuille_startup(y, run.times[i], force, gap, nu)))
+    return out
+
+
+def plot(path, out_png):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    run = quanta.load(path)
+    force, gap, nu, y0 = problem(run)
+    umax = force * gap**2 / (8 * nu)
+    errs = errors(path)
+    fig, ax = plt.subplots(figsize=(6.5, 5), dpi=120)
+    yy = np.linspace(0, gap, 201)
+    for key, (t, e) in errs.items():
+        d = run.frame(run.nearest(t))["water"]
+        y = d["x"][:, 1] - y0
+        ax.plot(poiseuille_startup(yy, t, force, gap, nu) / umax, yy / gap, "k-", lw=1)
+        label = f"t = {t:.4g} s" + (" (steady)" if key == "steady" else "") + f": L2 error {e:.2%}"
+        ax.plot(d["v"][:, 0] / umax, y / gap, "o", ms=3, label=label)
+    ax.plot([], [], "k-", label="exact (Morris et al. 1997, eq. 21)")
+    ax.set_xlabel("u / u_max")
+    ax.set_ylabel("y / L")
+    ax.set_title("Start-up Poiseuille flow: quanta SPH vs exact")
+    ax.legend(fontsize=8, loc="lower right")
+    fig.savefig(out_png, bbox_inches="tight")
+    plt.close(fig)
+
+
+def report(path) -> bool:
+    ok = True
+    print(f"{'time (s)':>10}  {'L2 error':>9}  {'limit':>6}")
+    for key, (t, e) in errors(path).items():
+        lim = LIMITS[key]
+        ok &= e <= lim
+        print(f"{t:10.4g}  {e:9.3%}  {lim:6.1%}  {'ok' if e <= lim else 'FAIL'}" + ("  (steady)" if key == "steady" else ""))
+    return ok
+
+
+def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5)):
+    from quanta.scene import load_scene
+    from quanta.simulation import Simulation
+
+    outdir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for dx in spacings:
+        out = outdir / f"poiseuille_dx{dx:.3g}.h5"
+        sc = load_scene(SCENE, overrides=[f"fluid.water.fill.spacing={dx}", "run.progress=false"])
+        t0 = time.perf_counter()
+        sim = Simulation(sc)
+        res = sim.run(output=out, progress=False)
+        wall = time.perf_counter() - t0
+        n = sim.phases[0].store.n
+        errs = errors(out)
+        rows.append((dx, n, res.steps, wall, errs))
+        print(f"dx = {dx:.3g} m done: {n} particles, {res.steps} steps, {wall:.1f} s", flush=True)
+    keys = list(TIMES) + ["steady"]
+    print()
+    print(f"{'dx (m)':>9} {'particles':>9} {'steps':>7} {'wall (s)':>9} " + " ".join(f"{('t=' + str(k)) if k != 'steady' else 'steady':>10}" for k in keys))
+    for dx, n, steps, wall, errs in rows:
+        print(f"{dx:9.3g} {n:9d} {steps:7d} {wall:9.2f} " + " ".join(f"{errs[k][1]:10.3%}" if k in errs else f"{'-':>10}" for k in keys))
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(6, 4.5), dpi=120)
+        for k in keys:
+            ax.loglog([r[3] for r in rows], [r[4][k][1] for r in rows], "o-", label=f"t = {k} s" if k != "steady" else "steady")
+        ax.set_xlabel("wall time (s)")
+        ax.set_ylabel("relative L2 error of u")
+        ax.set_title("Poiseuille: run time against error (dx = " + ", ".join(f"{r[0]:.3g}" for r in rows) + " m)")
+        ax.legend(fontsize=8)
+        fig.savefig(outdir / "convergence.png", bbox_inches="tight")
+        print(f"\nwrote {outdir / 'convergence.png'}")
+    except ImportError:
+        pass
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", nargs="?", help="run file written by quanta run examples/poiseuille/scene.toml")
+    ap.add_argument("-o", "--output", help="PNG to write (default: next to the run file)")
+    ap.add_argument("--convergence", action="store_true", help="run three resolutions and print errors with run times")
+    ap.add_argument("--outdir", default="poiseuille_convergence", help="where the convergence runs go")
+    args = ap.parse_args(argv)
+    if args.convergence:
+        convergence(Path(args.outdir))
+        return 0
+    if not args.run:
+        ap.error("give a run file, or --convergence")
+    ok = report(args.run)
+    png = args.output or str(Path(args.run).with_suffix(".png"))
+    plot(args.run, png)
+    print(f"wrote {png}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
