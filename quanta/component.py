@@ -35,12 +35,18 @@ class Component:
     #: other slots this component needs filled, as ``"table.slot"`` strings,
     #: each with the reason shown to the user when it is missing.
     requires: ClassVar[dict[str, str]] = {}
+    #: parameter sets the conformance suites instantiate the component with
+    examples: ClassVar[list[dict]] = [{}]
 
     def __init__(self, params: Params | None = None):
         self.params = params if params is not None else self.Params()
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.params!r})"
+
+    @classmethod
+    def from_example(cls, i: int = 0) -> "Component":
+        return cls(cls.Params(**cls.examples[i]))
 
     @classmethod
     def describe(cls) -> str:

@@ -17,7 +17,7 @@ from quanta.component import Params
 from quanta.errors import MISSING, Problem
 from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
 from quanta.scene.schema import Box, Pair, check_box
-from quanta.scene.validate import join, validate_model
+from quanta.scene.validate import validate_model
 
 SIDES = ("left", "right", "bottom", "top")
 
@@ -276,7 +276,8 @@ def validate_sph(sub: dict, core, registry, file: str):
                     problems.append(Problem(file, where, sp,
                                             f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be a whole number "
                                             f"of spacings (it is {k:.4f}); adjust [domain].box or the spacing"))
-            rc = components["kernel"].support * table.h_over_dx * dx
+            kernel = components.get("kernel")
+            rc = kernel.support * table.h_over_dx * dx if kernel is not None else 0.0
             if hi - lo < 2 * rc:
                 problems.append(Problem(file, "domain.box", [list(b) for b in box],
                                         f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be at least twice "
@@ -311,11 +312,11 @@ def validate_sph(sub: dict, core, registry, file: str):
             tree = cKDTree(fluid_x[i])
             for (j, w, _), ws in zip(walls_cfg, walls):
                 d, _ = tree.query(ws.x, k=1)
-                close = d < 0.5 * min(dx, ws.x.shape[0] and (w.spacing or dx))
+                close = d < 0.5 * min(dx, w.spacing or dx)
                 if close.any():
                     problems.append(Problem(file, f"wall[{j}]", w.name,
                                             f"{int(close.sum())} wall particles overlap fluid {f.name!r} (closer than half a "
                                             "spacing); the fluid region must end where the wall surface begins"))
-    if problems:
+    if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
         return None, problems
     return SPHConfig(table, components, fluids, fluid_x, walls), problems

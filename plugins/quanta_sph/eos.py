@@ -56,6 +56,7 @@ class Tait(EOS):
     name = "tait"
     summary = "Tait weakly compressible EOS, gamma = 7 (Monaghan 1994)"
     Params = TaitParams
+    examples = [{"c0": 10.0}, {"c0": 1.5, "gamma": 7.0, "background_pressure": 100.0}, {"c0": 340.0, "gamma": 1.4}]
     pressure = staticmethod(tait_pressure)
     sound_speed = staticmethod(tait_sound_speed)
     density = staticmethod(tait_density)
@@ -100,6 +101,7 @@ class Linear(EOS):
     name = "linear"
     summary = "linear weakly compressible EOS, p = c^2 (rho - rho0) + p_b (Morris 1997)"
     Params = LinearParams
+    examples = [{"c0": 10.0}, {"c0": 2.0, "absolute": True}, {"c0": 1.0e-3, "background_pressure": -5.0}]
     pressure = staticmethod(linear_pressure)
     sound_speed = staticmethod(linear_sound_speed)
     density = staticmethod(linear_density)

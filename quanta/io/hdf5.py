@@ -113,10 +113,12 @@ class RunWriter:
         self.f.flush()
 
     def close(self) -> None:
+        """Close the file; the XDMF sidecar is rewritten with the final dataset sizes."""
         if self.f.id.valid:
             self.f.close()
         if self._xdmf is not None:
             self._xdmf.close()
+            write_xdmf(self.path)
 
 
 def repair(path) -> int:

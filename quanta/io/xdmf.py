@@ -34,15 +34,16 @@ def _slab(h5name, dataset, start, n, shape, dtype) -> str:
             f'{h5name}:{dataset}</DataItem></DataItem>')
 
 
-def frame_xml(h5name: str, layout: dict, time: float, counts: dict, total: int | None = None) -> str:
-    """XML of one frame; ``counts``: set -> (first row, rows); ``layout``: set -> field -> (shape, dtype)."""
+def frame_xml(h5name: str, layout: dict, time: float, counts: dict, totals: dict | None = None) -> str:
+    """XML of one frame; ``counts``: set -> (first row, rows); ``layout``: set -> field -> (shape, dtype);
+    ``totals``: set -> rows of its datasets in the file (default: up to this frame)."""
     import numpy as np
 
     parts = [f'   <Grid Name="t={time:.6g}" GridType="Collection" CollectionType="Spatial">\n'
              f'    <Time Value="{time:.17g}"/>\n']
     for name, fields in layout.items():
         start, n = counts[name]
-        rows = start + n
+        rows = totals[name] if totals else start + n
         parts.append(f'    <Grid Name="{name}" GridType="Uniform">\n'
                      f'     <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>\n')
         shape, dtype = fields["x"]
@@ -100,8 +101,9 @@ def write_xdmf(h5path) -> Path:
         layout = {name: {fld: (d.shape[1:], d.dtype) for fld, d in g.items() if fld != "offsets"}
                   for name, g in f["sets"].items()}
         offsets = {name: g["offsets"][: k + 1] for name, g in f["sets"].items()}
+        totals = {name: g["x"].shape[0] for name, g in f["sets"].items()}
         frames = [frame_xml(h5path.name, layout, float(f["times"][i]),
-                            {s: (int(o[i]), int(o[i + 1] - o[i])) for s, o in offsets.items()})
+                            {s: (int(o[i]), int(o[i + 1] - o[i])) for s, o in offsets.items()}, totals)
                   for i in range(k)]
     tmp = out.with_suffix(".xdmf.tmp")
     tmp.write_text(_HEAD + "".join(frames) + _FOOT, encoding="utf-8")

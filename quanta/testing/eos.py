@@ -1,0 +1,58 @@
+"""Conformance checks for equations of state (role ``eos``).
+
+An EOS provides ``material_params(rho0)`` (a float64 row, [rho0, c0, ...]) and
+``@njit`` ``pressure(rho, prm)``, ``sound_speed(rho, prm)``, ``density(p, prm)``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def reference_pressure(eos, rho0: float) -> float:
+    return float(eos.pressure(rho0, eos.material_params(rho0)))
+
+
+def check_reference_state(eos, rho0: float = 1000.0) -> None:
+    prm = eos.material_params(rho0)
+    assert prm[0] == rho0, f"{eos.name}: material_params()[0] must be rho0"
+    p0 = eos.pressure(rho0, prm)
+    assert np.isfinite(p0), f"{eos.name}: p(rho0) is not finite"
+    back = eos.density(p0, prm)
+    assert abs(back - rho0) <= 1e-10 * rho0, f"{eos.name}: density(p(rho0)) = {back}, not rho0 = {rho0}"
+    c = eos.sound_speed(rho0, prm)
+    assert abs(c - prm[1]) <= 1e-12 * prm[1], f"{eos.name}: c(rho0) = {c} differs from c0 = {prm[1]}"
+
+
+def check_monotone(eos, rho0: float = 1000.0, lo: float = 0.8, hi: float = 1.2) -> None:
+    prm = eos.material_params(rho0)
+    rho = np.linspace(lo * rho0, hi * rho0, 401)
+    p = np.array([eos.pressure(r, prm) for r in rho])
+    assert np.all(np.diff(p) > 0), f"{eos.name}: p(rho) is not strictly increasing on [{lo}, {hi}] rho0"
+
+
+def check_round_trip(eos, rho: float, rho0: float = 1000.0) -> None:
+    prm = eos.material_params(rho0)
+    p = eos.pressure(rho, prm)
+    back = eos.density(p, prm)
+    assert abs(back - rho) <= 1e-9 * rho, f"{eos.name}: density(pressure({rho})) = {back}"
+
+
+def check_sound_speed(eos, rho: float, rho0: float = 1000.0) -> None:
+    """c^2 = dp/drho (central difference) and c > 0."""
+    prm = eos.material_params(rho0)
+    eps = 1e-4 * rho
+    p_hi, p_lo = eos.pressure(rho + eps, prm), eos.pressure(rho - eps, prm)
+    dpdrho = (p_hi - p_lo) / (2 * eps)
+    roundoff = 4 * np.finfo(float).eps * max(abs(p_hi), abs(p_lo)) / (2 * eps)
+    c = eos.sound_speed(rho, prm)
+    assert c > 0, f"{eos.name}: sound speed {c} is not positive at rho = {rho}"
+    assert abs(c * c - dpdrho) <= 1e-5 * abs(dpdrho) + roundoff, \
+        f"{eos.name}: c^2 = {c * c} but dp/drho = {dpdrho} at rho = {rho}"
+
+
+def check_all(eos, rho0: float = 1000.0) -> None:
+    check_reference_state(eos, rho0)
+    check_monotone(eos, rho0)
+    for f in (0.9, 0.99, 1.0, 1.01, 1.1):
+        check_round_trip(eos, f * rho0, rho0)
+        check_sound_speed(eos, f * rho0, rho0)

@@ -1,0 +1,71 @@
+import os
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from quanta.registry import Registry
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: a small viscous channel: 8 x 10 water particles between Morris plates, periodic in x
+CHANNEL = """
+[run]
+end_time = 0.05
+output_every = 0.01
+progress = false
+
+[domain]
+box = [[0.0, 0.4e-3], [-0.3e-3, 0.8e-3]]
+periodic = ["x"]
+
+[body_force]
+acceleration = [2.0e-4, 0.0]
+
+[sph]
+kernel = { name = "cubic_spline" }
+eos = { name = "linear", c0 = 1.25e-3 }
+viscosity = { name = "laminar" }
+
+[[fluid]]
+name = "water"
+rho0 = 1000.0
+nu = 1.0e-6
+fill = { rectangle = [[0.0, 0.4e-3], [0.0, 0.5e-3]], spacing = 5.0e-5 }
+
+[[wall]]
+name = "bottom"
+model = { name = "morris" }
+plane = { point = [0.0, 0.0], normal = [0.0, 1.0] }
+
+[[wall]]
+name = "top"
+model = { name = "morris" }
+plane = { point = [0.0, 0.5e-3], normal = [0.0, -1.0] }
+"""
+
+
+@pytest.fixture(scope="session")
+def registry():
+    return Registry()
+
+
+@pytest.fixture
+def channel_toml():
+    return CHANNEL
+
+
+@pytest.fixture
+def write_scene(tmp_path):
+    def write(text, name="scene.toml"):
+        path = tmp_path / name
+        path.write_text(textwrap.dedent(text), encoding="utf-8")
+        return path
+
+    return write
+
+
+def quanta_env():
+    env = dict(os.environ)
+    env.setdefault("NUMBA_NUM_THREADS", "2")
+    return env

@@ -1,0 +1,153 @@
+"""End to end: run a scene, read the file back, provenance, XDMF, plots, plan."""
+import json
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import quanta
+from quanta.cli import main
+from quanta.scene import load_scene
+from quanta.simulation import Simulation
+
+
+@pytest.fixture(scope="module")
+def channel_run(tmp_path_factory):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from conftest import CHANNEL
+
+    d = tmp_path_factory.mktemp("run")
+    scene = d / "channel.toml"
+    scene.write_text(CHANNEL)
+    out = d / "channel.h5"
+    result = CliRunner().invoke(main, ["run", str(scene), "-o", str(out), "--set", "run.end_time=0.03"])
+    assert result.exit_code == 0, result.output
+    return scene, out, result.output
+
+
+def test_reader_api(channel_run):
+    scene, out, _ = channel_run
+    run = quanta.load(out)
+    assert np.allclose(run.times, [0.0, 0.01, 0.02, 0.03])
+    assert set(run.sets) == {"water", "bottom", "top"}
+    fr = run.frame(-1)
+    w = fr["water"]
+    n = len(w["id"])
+    assert n == 8 * 10
+    assert w["x"].shape == (n, 2) and w["v"].shape == (n, 2)
+    for f in ("rho", "p", "m", "id"):
+        assert w[f].shape == (n,)
+    assert np.all(np.diff(w["id"]) > 0)  # sorted by id, stable across frames
+    assert w["v"][:, 0].mean() > 0  # the body force pushed it
+    assert np.all(run.frame_kind == 0)
+    assert run.events[-1].startswith("completed")
+
+
+def test_provenance(channel_run):
+    scene, out, _ = channel_run
+    run = quanta.load(out)
+    assert run.scene_text == scene.read_text()
+    assert run.overrides == ["run.end_time=0.03"]
+    assert run.scene_hash == load_scene(scene, overrides=["run.end_time=0.03"]).hash
+    assert run.quanta_version == quanta.__version__
+    used = {(p["role"], p["name"]) for p in run.plugins}
+    assert {("kernel", "cubic_spline"), ("eos", "linear"), ("viscosity", "laminar"), ("wall", "morris")} <= used
+    assert all(p["distribution"] == "quanta" and p["version"] for p in run.plugins)
+
+
+def test_file_is_readable_by_plain_hdf5_and_xdmf_points_at_real_data(channel_run):
+    _, out, _ = channel_run
+    with h5py.File(out, "r") as f:  # closed cleanly: no SWMR flag left
+        assert f["times"].shape == (4,)
+        tree = ET.parse(out.with_suffix(".xdmf"))
+        grids = tree.getroot().findall(".//Grid[@CollectionType='Spatial']")
+        assert len(grids) == 4
+        for item in tree.getroot().iter("DataItem"):
+            if item.get("Format") == "HDF":
+                fname, dset = item.text.strip().split(":")
+                assert fname == out.name
+                rows = int(item.get("Dimensions").split()[0])
+                assert f[dset].shape[0] == rows
+
+
+def test_paraview_reader_opens_the_file(channel_run):
+    """VTK's XDMF reader (the one ParaView uses) reads every set of every frame."""
+    vtk = pytest.importorskip("vtkmodules.vtkIOXdmf2")
+    _, out, _ = channel_run
+    reader = vtk.vtkXdmfReader()
+    reader.SetFileName(str(out.with_suffix(".xdmf")))
+    reader.UpdateInformation()
+    reader.Update()
+    data = reader.GetOutputDataObject(0)
+    counts = []
+    for i in range(data.GetNumberOfBlocks()):
+        counts.append(data.GetBlock(i).GetNumberOfPoints())
+    assert 80 in counts
+
+
+def test_plot_writes_png(channel_run, tmp_path):
+    _, out, _ = channel_run
+    png = tmp_path / "v.png"
+    result = CliRunner().invoke(main, ["plot", str(out), "--field", "v", "--frame", "1", "-o", str(png)])
+    assert result.exit_code == 0, result.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    result = CliRunner().invoke(main, ["plot", str(out), "--field", "nope"])
+    assert result.exit_code == 2 and "no field 'nope'; fields:" in result.output
+
+
+def test_progress_bar_and_summary(channel_toml, write_scene, tmp_path):
+    path = write_scene(channel_toml.replace("progress = false", "progress = true"))
+    result = CliRunner().invoke(main, ["run", str(path), "-o", str(tmp_path / "o.h5"), "--set", "run.end_time=0.01"])
+    assert result.exit_code == 0
+    assert "t = 0.01/0.01 s" in result.output  # the tqdm bar over simulated time
+    assert "completed:" in result.output
+
+
+def test_plugins_json():
+    result = CliRunner().invoke(main, ["plugins", "--json"])
+    rows = json.loads(result.output)
+    row = next(r for r in rows if r["role"] == "kernel" and r["name"] == "cubic_spline")
+    assert set(row) == {"role", "name", "summary", "plugin", "distribution", "version"}
+    assert row["distribution"] == "quanta"
+    text = CliRunner().invoke(main, ["plugins"]).output
+    assert "cubic_spline" in text and "quanta 0.1.0" in text
+
+
+def test_plan_lists_stages_and_what_was_left_out(channel_toml, write_scene):
+    path = write_scene(channel_toml)
+    out = CliRunner().invoke(main, ["plan", str(path)]).output
+    assert "sph.pair_loop" in out and "viscosity: laminar" in out and "wall: morris" in out
+    assert "periodic_wrap" in out.split("Left out:")[0]
+    # without walls, viscosity or body force: those stages and fields are left out, and say why
+    text = channel_toml.split("[[wall]]")[0].replace('viscosity = { name = "laminar" }\n', "")
+    text = text.replace("nu = 1.0e-6\n", "").replace("acceleration = [2.0e-4, 0.0]", "acceleration = [0.0, 0.0]")
+    text = text.replace('periodic = ["x"]', "periodic = []")
+    sim = Simulation(load_scene(write_scene(text, "bare.toml")))
+    desc = sim.plan.describe()
+    left = desc.split("Left out:")[1]
+    for what in ("periodic_wrap", "viscosity term", "body force", "wall terms", "wall_normal, wall_depth fields"):
+        assert what in left, desc
+    assert "wall_normal" not in sim.phases[0].store.arrays
+    assert "periodic_wrap" not in desc.split("Left out:")[0]
+
+
+def test_output_times_are_hit_exactly(channel_toml, write_scene, tmp_path):
+    path = write_scene(channel_toml.replace("output_every = 0.01", "output_times = [0.0033, 0.0171]"))
+    sim = Simulation(load_scene(path, overrides=["run.end_time=0.02"]))
+    sim.run(output=tmp_path / "t.h5", progress=False)
+    assert list(quanta.load(tmp_path / "t.h5").times) == [0.0, 0.0033, 0.0171, 0.02]
+
+
+def test_python_api_builds_the_same_scene(channel_toml, write_scene):
+    import tomllib
+
+    from quanta.scene import Scene
+
+    a = load_scene(write_scene(channel_toml))
+    b = Scene.from_dict(tomllib.loads(channel_toml))
+    assert a.hash == b.hash

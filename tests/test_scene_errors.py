@@ -1,0 +1,114 @@
+"""Bad input of every kind gets one clear message: file, dotted key, value, what is accepted;
+non-zero exit status; no traceback; all problems of a file at once."""
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from quanta.cli import main
+from quanta.errors import SceneError
+from quanta.scene import Scene, load_scene
+
+
+def run_cli(args):
+    result = CliRunner().invoke(main, args)
+    return result.exit_code, result.output + (result.stderr if result.stderr_bytes is not None else "")
+
+
+def edit(text, old, new):
+    assert old in text, old
+    return text.replace(old, new, 1)
+
+
+CASES = {
+    "wrong type": (lambda t: edit(t, "rho0 = 1000.0", 'rho0 = "heavy"'), "fluid[0].rho0", "expected a number"),
+    "unknown key": (lambda t: edit(t, "end_time = 0.05", "end_tme = 0.05\nend_time = 0.05"), "run.end_tme", "did you mean 'end_time'"),
+    "misspelt component": (lambda t: edit(t, '"cubic_spline"', '"cubic_splin"'), "sph.kernel.name", "did you mean 'cubic_spline'"),
+    "negative density": (lambda t: edit(t, "rho0 = 1000.0", "rho0 = -1000.0"), "fluid[0].rho0", "must be > 0"),
+    "negative spacing": (lambda t: edit(t, "spacing = 5.0e-5", "spacing = -5.0e-5"), "fluid[0].fill.spacing", "must be > 0"),
+    "missing required value": (lambda t: edit(t, "end_time = 0.05\n", ""), "run.end_time", "required value is missing"),
+    "region outside the domain": (lambda t: edit(t, "[0.0, 0.5e-3]], spacing", "[0.0, 0.9e-3]], spacing"),
+                                  "fluid[0].fill.rectangle", "must lie inside [domain].box"),
+    "impossible combination": (lambda t: edit(t, 'viscosity = { name = "laminar" }\n', ""), "wall[0].model.name",
+                               "needs [sph] viscosity"),
+    "viscous fluid without viscosity": (lambda t: edit(t, 'viscosity = { name = "laminar" }\n', ""), "fluid[0].nu",
+                                        "needs a viscosity model"),
+    "periodic length and spacing": (lambda t: edit(t, "box = [[0.0, 0.4e-3]", "box = [[0.0, 0.42e-3]"),
+                                    "fluid[0].fill.spacing", "whole number of spacings"),
+    "unknown table": (lambda t: t + "\n[fluids]\nrho0 = 1.0\n", "fluids", "did you mean 'fluid'"),
+    "unknown component parameter": (lambda t: edit(t, 'c0 = 1.25e-3 }', 'c0 = 1.25e-3, co = 2.0 }'), "sph.eos.co",
+                                    "unknown key; accepted keys here: absolute, background_pressure, c0"),
+    "wall overlaps fluid": (lambda t: edit(t, "point = [0.0, 0.0]", "point = [0.0, 0.2e-3]"), "wall[0]", "overlap"),
+    "wall outside the domain": (lambda t: edit(t, "[-0.3e-3, 0.8e-3]", "[-0.1e-3, 0.8e-3]"), "wall[0]",
+                                "outside [domain].box"),
+    "array of the wrong length": (lambda t: edit(t, "acceleration = [2.0e-4, 0.0]", "acceleration = [2.0e-4]"),
+                                  "body_force.acceleration", "at least 2"),
+    "duplicate set names": (lambda t: edit(t, 'name = "top"', 'name = "bottom"'), "fluid/wall name", "must be unique"),
+    "bad periodic axis": (lambda t: edit(t, 'periodic = ["x"]', 'periodic = ["z"]'), "domain.periodic[0]", "must be one of"),
+    "inverted box": (lambda t: edit(t, "[[0.0, 0.4e-3], [-0.3e-3", "[[0.4e-3, 0.0], [-0.3e-3"), "domain", "xmax > xmin"),
+    "too fast for the sound speed": (lambda t: edit(t, "nu = 1.0e-6\n", "nu = 1.0e-6\nvelocity = [1.0, 0.0]\n"),
+                                     "fluid[0].velocity", "raise sph.eos.c0"),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(CASES))
+def test_bad_scene_kind(kind, channel_toml, write_scene):
+    change, key, phrase = CASES[kind]
+    path = write_scene(change(channel_toml))
+    code, out = run_cli(["run", str(path), "-o", str(path.with_suffix(".h5"))])
+    assert code == 2, out
+    assert "Traceback" not in out
+    assert str(path) in out, out
+    assert key in out, out
+    assert phrase in out, out
+    assert not path.with_suffix(".h5").exists()
+
+
+def test_not_toml(write_scene):
+    path = write_scene("[run\nend_time = = 1\n")
+    code, out = run_cli(["run", str(path)])
+    assert code == 2 and "not a valid TOML file" in out and str(path) in out and "Traceback" not in out
+
+
+def test_file_not_found(tmp_path):
+    code, out = run_cli(["plan", str(tmp_path / "nope.toml")])
+    assert code == 2 and "file not found" in out
+
+
+def test_bad_override(channel_toml, write_scene):
+    path = write_scene(channel_toml)
+    code, out = run_cli(["plan", str(path), "--set", "run.end_time.x=1"])
+    assert code == 2 and "--set run.end_time.x" in out and "not a table" in out
+    code, out = run_cli(["plan", str(path), "--set", "fluid.oil.rho0=1"])
+    assert code == 2 and "use an index 0..0 or an entry's name" in out
+    code, out = run_cli(["plan", str(path), "--set", "noequals"])
+    assert code == 2 and "expected --set dotted.key=value" in out
+
+
+def test_all_problems_reported_at_once(channel_toml, write_scene):
+    text = edit(channel_toml, "rho0 = 1000.0", "rho0 = -1.0")
+    text = edit(text, '"cubic_spline"', '"cubic"')
+    text = edit(text, "end_time = 0.05", "end_time = -1.0")
+    path = write_scene(text)
+    with pytest.raises(SceneError) as err:
+        load_scene(path)
+    keys = {p.key for p in err.value.problems}
+    assert {"fluid[0].rho0", "sph.kernel.name", "run.end_time"} <= keys
+    assert str(err.value).startswith("3 problems in the scene")
+
+
+def test_same_errors_from_python(channel_toml):
+    import tomllib
+
+    data = tomllib.loads(channel_toml)
+    data["fluid"][0]["rho0"] = -1.0
+    with pytest.raises(SceneError, match=r"<python>: fluid\[0\].rho0 = -1.0: must be > 0"):
+        Scene.from_dict(data)
+
+
+def test_exit_status_and_no_traceback_in_a_real_process(channel_toml, write_scene):
+    path = write_scene(edit(channel_toml, "rho0 = 1000.0", "rho0 = -1.0"))
+    proc = subprocess.run([sys.executable, "-m", "quanta.cli", "run", str(path)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "fluid[0].rho0" in proc.stderr
