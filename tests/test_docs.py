@@ -1,0 +1,40 @@
+"""Docs change with the code: every built-in component has a page, every scene key a row,
+and the README's quick start names files that exist."""
+from pathlib import Path
+
+import pytest
+
+from quanta.registry import Registry
+from quanta.scene.schema import BodyForceConfig, DomainConfig, LimitsConfig, RunConfig, TimeStepConfig
+from quanta_sph.config import FluidConfig, SPHTable, WallConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+
+
+@pytest.mark.parametrize("entry", [e for e in Registry().entries() if e.distribution == "quanta"],
+                         ids=lambda e: f"{e.role}-{e.name}")
+def test_component_has_a_docs_page(entry):
+    page = DOCS / "components" / f"{entry.role}-{entry.name}.md"
+    assert page.exists(), f"missing {page.relative_to(ROOT)}"
+    text = page.read_text()
+    assert f"`{entry.name}`" in text
+    for key in entry.component.Params.model_fields:
+        assert f"`{key}`" in text, f"{page.name} does not document parameter {key!r}"
+
+
+@pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, BodyForceConfig, LimitsConfig,
+                                   SPHTable, FluidConfig, WallConfig])
+def test_scene_keys_documented(model):
+    text = (DOCS / "scenes.md").read_text()
+    for key in model.model_fields:
+        assert f"| `{key}` |" in text, f"docs/scenes.md has no row for {model.__name__}.{key}"
+
+
+def test_readme_quick_start_paths_exist():
+    readme = (ROOT / "README.md").read_text()
+    assert "examples/poiseuille/scene.toml" in readme and (ROOT / "examples/poiseuille/scene.toml").exists()
+    assert "examples/poiseuille/compare.py" in readme
+    ci = (ROOT / ".ci" / "run").read_text()
+    test_cmd = next(line for line in readme.splitlines() if "pytest" in line and line.strip().startswith("pip install"))
+    assert test_cmd.strip() in ci, "the CI script must run exactly the README's test command"
