@@ -100,8 +100,15 @@ class Simulation:
         )
 
     # -- the loop ---------------------------------------------------------------------
-    def run(self, output=None, progress: bool | None = None, max_steps: int | None = None) -> RunResult:
-        """Run to ``[run].end_time``; write frames to ``output`` (an ``.h5`` path) if given."""
+    def run(self, output=None, progress: bool | None = None, max_steps: int | None = None,
+            observers=()) -> RunResult:
+        """Run to ``[run].end_time``; write frames to ``output`` (an ``.h5`` path) if given.
+
+        Args:
+            observers: ``(trigger, callback)`` pairs; ``callback(sim)`` runs after every step
+                at which ``trigger`` (a :mod:`quanta.triggers` object) is due, and once at t = 0.
+                A time trigger also cuts the step to land on its times.
+        """
         from .io import RunWriter
 
         run_cfg = self.scene.core.run
@@ -112,6 +119,8 @@ class Simulation:
         progress = run_cfg.progress if progress is None else progress
         end = run_cfg.end_time
         trigger = self.output_trigger()
+        observers = list(observers)
+        clock = AnyOf(trigger, *[t for t, _ in observers])
         writer = RunWriter(output, self.layout(), self.provenance()) if output else None
         bar = _Progress(end, enabled=progress)
         wall0 = _time.perf_counter()
@@ -122,11 +131,13 @@ class Simulation:
                 ph.prime()
             if writer:
                 writer.write_frame(self.time, self.step, self.frame())
+            for _, callback in observers:
+                callback(self)
             while self.time < end * (1 - 1e-12) and not self._stop:
                 if max_steps is not None and self.step >= max_steps:
                     break
                 dt = self.stable_dt()
-                target = min(end, trigger.next_time(self.time))
+                target = min(end, clock.next_time(self.time))
                 landing = self.time + dt >= target * (1 - 1e-12) - 1e-300
                 if landing:
                     dt = target - self.time
@@ -140,6 +151,9 @@ class Simulation:
                     ph.check(self.step, self.time)
                 if writer and trigger.due(self.step, self.time) and self.time < end * (1 - 1e-12):
                     writer.write_frame(self.time, self.step, self.frame())
+                for obs_trigger, callback in observers:
+                    if obs_trigger.due(self.step, self.time):
+                        callback(self)
                 bar.update(self.time, self.step, dt)
             if self._stop:
                 status, message = "interrupted", f"interrupted at step {self.step}, t = {self.time:.6g} s"

@@ -151,3 +151,14 @@ def test_python_api_builds_the_same_scene(channel_toml, write_scene):
     a = load_scene(write_scene(channel_toml))
     b = Scene.from_dict(tomllib.loads(channel_toml))
     assert a.hash == b.hash
+
+
+def test_observers_run_on_their_triggers(channel_toml, write_scene):
+    from quanta.triggers import EverySteps, EveryTime
+
+    sim = Simulation(load_scene(write_scene(channel_toml), overrides=["run.end_time=0.02"]))
+    times, steps = [], []
+    sim.run(progress=False, observers=[(EveryTime(0.0025), lambda s: times.append(s.time)),
+                                       (EverySteps(7), lambda s: steps.append(s.step))])
+    assert np.allclose(times, np.arange(0, 0.02001, 0.0025))
+    assert steps[0] == 0 and all(k % 7 == 0 for k in steps) and len(steps) > 2

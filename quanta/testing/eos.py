@@ -12,13 +12,20 @@ def reference_pressure(eos, rho0: float) -> float:
     return float(eos.pressure(rho0, eos.material_params(rho0)))
 
 
+def _inverse_tolerance(eos, rho, p, prm, rel):
+    """rel * rho plus the round-off of inverting p(rho): a few ulps of p over dp/drho."""
+    c = eos.sound_speed(rho, prm)
+    return rel * rho + 8 * np.finfo(float).eps * abs(p) / (c * c)
+
+
 def check_reference_state(eos, rho0: float = 1000.0) -> None:
     prm = eos.material_params(rho0)
     assert prm[0] == rho0, f"{eos.name}: material_params()[0] must be rho0"
     p0 = eos.pressure(rho0, prm)
     assert np.isfinite(p0), f"{eos.name}: p(rho0) is not finite"
     back = eos.density(p0, prm)
-    assert abs(back - rho0) <= 1e-10 * rho0, f"{eos.name}: density(p(rho0)) = {back}, not rho0 = {rho0}"
+    assert abs(back - rho0) <= _inverse_tolerance(eos, rho0, p0, prm, 1e-10), \
+        f"{eos.name}: density(p(rho0)) = {back}, not rho0 = {rho0}"
     c = eos.sound_speed(rho0, prm)
     assert abs(c - prm[1]) <= 1e-12 * prm[1], f"{eos.name}: c(rho0) = {c} differs from c0 = {prm[1]}"
 
@@ -34,7 +41,7 @@ def check_round_trip(eos, rho: float, rho0: float = 1000.0) -> None:
     prm = eos.material_params(rho0)
     p = eos.pressure(rho, prm)
     back = eos.density(p, prm)
-    assert abs(back - rho) <= 1e-9 * rho, f"{eos.name}: density(pressure({rho})) = {back}"
+    assert abs(back - rho) <= _inverse_tolerance(eos, rho, p, prm, 1e-9), f"{eos.name}: density(pressure({rho})) = {back}"
 
 
 def check_sound_speed(eos, rho: float, rho0: float = 1000.0) -> None:
