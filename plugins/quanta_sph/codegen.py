@@ -29,23 +29,16 @@ def pressure(rho, mat, eos_prm, p):
         p[i] = eos_pressure(rho[i], eos_prm[mat[i]])
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def limits(v, a, rho, kind, mat, eos_prm):
     vmax = 0.0
     cmax = 0.0
     amax = 0.0
-    for i in range(rho.shape[0]):
-        if kind[i] != 0:
-            continue
-        s = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]
-        if s > vmax:
-            vmax = s
-        c = eos_sound_speed(rho[i], eos_prm[mat[i]])
-        if c > cmax:
-            cmax = c
-        s = a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1]
-        if s > amax:
-            amax = s
+    for i in prange(rho.shape[0]):
+        if kind[i] == 0:
+            vmax = max(vmax, v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
+            cmax = max(cmax, eos_sound_speed(rho[i], eos_prm[mat[i]]))
+            amax = max(amax, a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1])
     return math.sqrt(vmax), cmax, math.sqrt(amax)
 '''
 

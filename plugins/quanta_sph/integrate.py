@@ -38,13 +38,16 @@ def kick(v, rho, a, drho, kind, evolves, dt):
             rho[i] += h * drho[i]
 
 
-@njit(cache=True)
+@njit(parallel=True, cache=True)
 def wrap(x, lo, length, per_x, per_y):
-    for i in range(x.shape[0]):
-        if per_x:
-            x[i, 0] = lo[0] + (x[i, 0] - lo[0]) % length[0]
-        if per_y:
-            x[i, 1] = lo[1] + (x[i, 1] - lo[1]) % length[1]
+    for i in prange(x.shape[0]):
+        for ax, per in ((0, per_x), (1, per_y)):
+            if per:
+                hi = lo[ax] + length[ax]
+                while x[i, ax] < lo[ax]:
+                    x[i, ax] += length[ax]
+                while x[i, ax] >= hi:
+                    x[i, ax] -= length[ax]
 
 
 # codes returned by health(); the phase turns them into messages
