@@ -5,8 +5,9 @@ from pathlib import Path
 import pytest
 
 from quanta.registry import Registry
-from quanta.scene.schema import BodyForceConfig, DomainConfig, LimitsConfig, RunConfig, TimeStepConfig
+from quanta.scene.schema import DomainConfig, LimitsConfig, RunConfig, TimeStepConfig
 from quanta_sph.config import FluidConfig, SPHTable, WallConfig
+from quanta_sph.forces import UniformParams
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -23,7 +24,7 @@ def test_component_has_a_docs_page(entry):
         assert f"`{key}`" in text, f"{page.name} does not document parameter {key!r}"
 
 
-@pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, BodyForceConfig, LimitsConfig,
+@pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, UniformParams, LimitsConfig,
                                    SPHTable, FluidConfig, WallConfig])
 def test_scene_keys_documented(model):
     text = (DOCS / "scenes.md").read_text()

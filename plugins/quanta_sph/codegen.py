@@ -45,7 +45,7 @@ def limits(v, a, rho, kind, mat, eos_prm):
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, m, kind, mat, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, evolves, gx, gy, acc, drho):
+          mu_mat, visc_prm, set_prm, evolves, bf_prm, acc, drho):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -128,10 +128,16 @@ WALL_FORCE = '''\
                             axs += fx
                             ays += fy
 '''
+BODY = '''\
+                bx, by = body_accel(xa, ya, bf_prm)
+                axs += bx
+                ays += by
+'''
 RATES_TAIL = '''\
             if ka == 0:
-                acc[ia, 0] = axs + gx
-                acc[ia, 1] = ays + gy
+{BODY}
+                acc[ia, 0] = axs
+                acc[ia, 1] = ays
             else:
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
@@ -143,10 +149,11 @@ def _ref(cls) -> str:
     return f"{cls.__module__}:{cls.__qualname__}"
 
 
-def generate(kernel, density, eos, viscosity, wall_models) -> tuple[str, list]:
+def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
-    ``wall_models``: the wall component instances in kind order (kind k = index + 1).
+    ``wall_models``: the wall component instances in kind order (kind k = index + 1);
+    ``body_force``: a body-force component, or None for none.
     """
     imports = []
     deps = []
@@ -169,6 +176,8 @@ def generate(kernel, density, eos, viscosity, wall_models) -> tuple[str, list]:
             attrs.append(("force", f"wall{k}_force"))
         use(type(model), f"_wall{k}", attrs)
         seen[k] = model
+    if body_force is not None:
+        use(type(body_force), "_body", [("accel", "body_accel")])
     body = [RATES_HEAD]
     if viscosity is not None:
         body.append(FLUID_VISC)
@@ -180,6 +189,7 @@ def generate(kernel, density, eos, viscosity, wall_models) -> tuple[str, list]:
             body.append(WALL_VISC.format(k=k, geom=geom))
         if model.has_force:
             body.append(WALL_FORCE.format(k=k))
-    body.append(RATES_TAIL)
+    tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
+    body.append(tail)
     source = HEADER.format(imports="\n".join(imports)) + EOS_AND_LIMITS + "".join(body)
     return source, deps

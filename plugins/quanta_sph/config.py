@@ -17,7 +17,7 @@ from quanta.component import Params
 from quanta.errors import MISSING, Problem
 from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
 from quanta.scene.schema import Box, Pair, check_box
-from quanta.scene.validate import validate_model
+from quanta.scene.validate import validate_model, validate_slot
 
 SIDES = ("left", "right", "bottom", "top")
 
@@ -127,24 +127,6 @@ class SPHConfig:
     @property
     def spacing(self) -> float:
         return self.fluids[0].fill.spacing
-
-
-def validate_slot(raw, role: str, key: str, registry, file: str):
-    """Validate one slot table ``{name = ..., params}``; returns ``(component or None, problems)``."""
-    if not isinstance(raw, dict):
-        return None, [Problem(file, key, raw, f'expected a table like {{name = "{(registry.names(role) or ["..."])[0]}"}}')]
-    if "name" not in raw:
-        return None, [Problem(file, f"{key}.name", MISSING,
-                              f"required: which {role} to use; installed: {', '.join(registry.names(role))}")]
-    name = raw["name"]
-    if not isinstance(name, str) or not registry.has(role, name):
-        return None, [Problem(file, f"{key}.name", name, registry.unknown_message(role, name))]
-    comp_cls = registry.get(role, name)
-    params_raw = {k: v for k, v in raw.items() if k != "name"}
-    params, problems = validate_model(params_raw, comp_cls.Params, key, file)
-    if params is None:
-        return None, problems
-    return comp_cls(params), problems
 
 
 def _list_of_tables(raw, key, file):

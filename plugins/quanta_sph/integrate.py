@@ -38,18 +38,6 @@ def kick(v, rho, a, drho, kind, evolves, dt):
             rho[i] += h * drho[i]
 
 
-@njit(parallel=True, cache=True)
-def wrap(x, lo, length, per_x, per_y):
-    for i in prange(x.shape[0]):
-        for ax, per in ((0, per_x), (1, per_y)):
-            if per:
-                hi = lo[ax] + length[ax]
-                while x[i, ax] < lo[ax]:
-                    x[i, ax] += length[ax]
-                while x[i, ax] >= hi:
-                    x[i, ax] -= length[ax]
-
-
 # codes returned by health(); the phase turns them into messages
 OK, NONFINITE_X, NONFINITE_V, NONFINITE_RHO, RHO_LOW, RHO_HIGH, TOO_FAST, LEFT_DOMAIN = range(8)
 
@@ -92,4 +80,4 @@ def zero_momentum_check(m, a, kind):  # pragma: no cover - used by tests
     return sx, sy
 
 
-__all__ = ["kick_drift", "kick", "wrap", "health", "np"]
+__all__ = ["kick_drift", "kick", "health", "np"]

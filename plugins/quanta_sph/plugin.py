@@ -3,8 +3,10 @@ from __future__ import annotations
 
 from quanta import hookimpl
 
+from .boundaries import Periodic
 from .density import Continuity
 from .eos import Linear, Tait
+from .forces import UniformBodyForce
 from .kernels import CubicSpline
 from .phase import SPHPhase
 from .viscosity import Laminar
@@ -13,7 +15,8 @@ from .walls import MorrisWall, RepulsiveWall
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Continuity, Tait, Linear, Laminar, MorrisWall, RepulsiveWall]
+    return [SPHPhase, CubicSpline, Continuity, Tait, Linear, Laminar, MorrisWall, RepulsiveWall,
+            UniformBodyForce, Periodic]
 
 
 @hookimpl

@@ -53,7 +53,11 @@ class SPHRuntime:
         self.hi = np.array([box[0][1], box[1][1]])
         self.length = self.hi - self.lo
         self.grid = CellGrid(box, self.rc, self.per)
-        self.g = tuple(float(c) for c in core.body_force.acceleration)
+        bf = scene.slots.get("body_force")
+        self.body_force = None if bf is None or (hasattr(bf, "is_zero") and bf.is_zero()) else bf
+        self.bf_prm = self.body_force.prm() if self.body_force is not None else _EMPTY1
+        self.periodic = scene.registry.get("boundary", "periodic")(
+            scene.registry.get("boundary", "periodic").Params(axes=list(core.domain.periodic))) if any(self.per) else None
         self.ts = core.time_step
         self.limits_cfg = core.limits
 
@@ -133,7 +137,7 @@ class SPHRuntime:
             self.set_prm[i, : len(r)] = r
         self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p")]
 
-        source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models)
+        source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force)
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -141,7 +145,6 @@ class SPHRuntime:
         self._snap_stamp = (0, 0.0)
         self._step = 0
         self._time = 0.0
-        self._dt_next = None
 
     # -- the stages -------------------------------------------------------------------
     def _predict(self, dt):
@@ -149,7 +152,7 @@ class SPHRuntime:
         I.kick_drift(st["x"], st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
 
     def _wrap(self, dt):
-        I.wrap(self.store["x"], self.lo, self.length, self.per[0], self.per[1])
+        self.periodic.apply(self.store["x"], self.lo, self.length)
 
     def _neighbours(self, dt=0.0):
         st = self.store
@@ -168,12 +171,11 @@ class SPHRuntime:
         self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
                        self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"], st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
-                       self.g[0], self.g[1], st["a"], st["drho"])
+                       self.bf_prm, st["a"], st["drho"])
 
     def _correct(self, dt):
         st = self.store
         I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
-        self._dt_next = None
 
     def step(self, dt):
         """One whole step (what the plan's stages do in order); used by benchmarks."""
@@ -185,16 +187,17 @@ class SPHRuntime:
         names = self.component_names()
         walls = [f"wall: {m.name}" for m in self.wall_models]
         out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"], "v += dt/2 a, rho += dt/2 drho, x += dt v", self._predict)]
-        if any(self.per):
-            axes = ", ".join(a for a, p in zip("xy", self.per) if p)
-            out.append(Stage("sph", "boundaries", "periodic_wrap", [], f"wrap positions along {axes}", self._wrap))
+        if self.periodic is not None:
+            axes = ", ".join(self.periodic.params.axes)
+            out.append(Stage("sph", "boundaries", "periodic_wrap", ["boundary: periodic"],
+                             f"wrap positions along {axes}", self._wrap))
         out.append(Stage("sph", "neighbours", "cell_list", [],
                          f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.rc:.4g} m; "
                          "arrays reordered by cell", self._neighbours))
         out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
         terms = [names["density"], "pressure gradient"] + ([names["viscosity"]] if self.viscosity else []) + walls
-        if any(self.g):
-            terms.append("body force")
+        if self.body_force is not None:
+            terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
                          "one fused gather loop: d(rho)/dt and acceleration of each particle", self._rates))
         out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], "v += dt/2 a, rho += dt/2 drho", self._correct))
@@ -208,8 +211,8 @@ class SPHRuntime:
             out.append(Skipped("sph", "periodic_wrap", "no periodic axis in [domain].periodic"))
         if self.viscosity is None:
             out.append(Skipped("sph", "viscosity term", "no [sph].viscosity named"))
-        if not any(self.g):
-            out.append(Skipped("sph", "body force", "[body_force].acceleration is zero"))
+        if self.body_force is None:
+            out.append(Skipped("sph", "body force", "no [body_force], or its acceleration is zero"))
         if not self.wall_models:
             out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
         if not self.needs_geometry:
@@ -230,6 +233,10 @@ class SPHRuntime:
         if self.viscosity is not None:
             used.append(("viscosity", self.viscosity.name))
         used += [("wall", m.name) for m in self.wall_models]
+        if self.body_force is not None:
+            used.append(("body_force", self.body_force.name))
+        if self.periodic is not None:
+            used.append(("boundary", "periodic"))
         return used
 
     # -- loop interface ---------------------------------------------------------------

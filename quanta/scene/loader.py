@@ -16,8 +16,8 @@ from typing import Any
 
 from ..errors import Problem, SceneError
 from ..registry import Registry
-from .schema import CORE_KEYS, CoreConfig
-from .validate import join, validate_model
+from .schema import CORE_KEYS, SLOT_KEYS, CoreConfig
+from .validate import validate_model, validate_slot
 
 
 @dataclass
@@ -28,7 +28,8 @@ class Scene:
         source: the file it came from (or ``"<python>"``); used in every message.
         text: the scene text as given (TOML), recorded in the output for provenance.
         raw: the data after overrides (plain dicts and lists).
-        core: the validated core tables (run, domain, time_step, body_force, limits).
+        core: the validated core tables (run, domain, time_step, limits).
+        slots: core slot tables (``body_force``) -> the component instance, or None.
         phases: phase name -> that phase plugin's validated configuration.
         registry: the registry the components were looked up in.
     """
@@ -37,6 +38,7 @@ class Scene:
     text: str
     raw: dict
     core: CoreConfig
+    slots: dict[str, Any]
     phases: dict[str, Any]
     registry: Registry
     overrides: list[str] = field(default_factory=list)
@@ -90,9 +92,19 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
             hint = f"; did you mean {close[0]!r}?" if close else ""
             problems.append(Problem(file, key, data[key], f"unknown table; accepted: {', '.join(accepted)}{hint}"))
 
-    core_raw = {k: data[k] for k in CORE_KEYS if k in data}
+    core_raw = {k: data[k] for k in CoreConfig.model_fields if k in data}
     core, core_problems = validate_model(core_raw, CoreConfig, "", file)
     problems += core_problems
+    slots: dict[str, Any] = {}
+    for key, (role, default) in SLOT_KEYS.items():
+        raw = data.get(key)
+        if raw is None:
+            slots[key] = None
+            continue
+        if isinstance(raw, dict) and "name" not in raw:
+            raw = {"name": default, **raw}
+        slots[key], slot_problems = validate_slot(raw, role, key, registry, file)
+        problems += slot_problems
 
     phases: dict[str, Any] = {}
     for entry in phase_entries:
@@ -108,7 +120,7 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
         problems.append(Problem(file, "", None, f"the scene has no particles; add one of {names}"))
     if problems:
         raise SceneError(problems)
-    return Scene(file, text, data, core, phases, registry, overrides)
+    return Scene(file, text, data, core, slots, phases, registry, overrides)
 
 
 def _parse_value(text: str):

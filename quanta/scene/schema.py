@@ -1,4 +1,4 @@
-"""The core part of a scene: run control, domain, time step, body force, limits.
+"""The core part of a scene: run control, domain, time step, limits (and the body-force slot).
 
 Physics-specific tables (``[sph]``, ``[[fluid]]``, ``[[wall]]``, ...) belong to the
 phase plugins that declare them.  Every number is in SI units.
@@ -66,12 +66,6 @@ class TimeStepConfig(Params):
     max: float | None = Field(None, gt=0, description="upper bound on the adaptive step (s)")
 
 
-class BodyForceConfig(Params):
-    """``[body_force]``: a uniform acceleration on every fluid particle (gravity, pressure drop)."""
-
-    acceleration: Pair = Field([0.0, 0.0], description="(m/s^2)")
-
-
 class LimitsConfig(Params):
     """``[limits]``: what counts as a blown-up solution (checked every step)."""
 
@@ -84,8 +78,10 @@ class CoreConfig(Params):
     run: RunConfig
     domain: DomainConfig
     time_step: TimeStepConfig = Field(default_factory=TimeStepConfig)
-    body_force: BodyForceConfig = Field(default_factory=BodyForceConfig)
     limits: LimitsConfig = Field(default_factory=LimitsConfig)
 
 
-CORE_KEYS = tuple(CoreConfig.model_fields)
+#: core tables that are slot tables: key -> (role, default component name)
+SLOT_KEYS = {"body_force": ("body_force", "uniform")}
+
+CORE_KEYS = tuple(CoreConfig.model_fields) + tuple(SLOT_KEYS)

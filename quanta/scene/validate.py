@@ -146,3 +146,21 @@ def validate_model(raw: Any, model: type[BaseModel], prefix: str, file: str):
     except ValidationError as exc:
         return None, problems + pydantic_problems(exc, prefix, file)
     return (instance if not problems else None), problems
+
+
+def validate_slot(raw, role: str, key: str, registry, file: str):
+    """Validate one slot table ``{name = ..., params}``; returns ``(component or None, problems)``."""
+    if not isinstance(raw, dict):
+        return None, [Problem(file, key, raw, f'expected a table like {{name = "{(registry.names(role) or ["..."])[0]}"}}')]
+    if "name" not in raw:
+        return None, [Problem(file, f"{key}.name", MISSING,
+                              f"required: which {role} to use; installed: {', '.join(registry.names(role))}")]
+    name = raw["name"]
+    if not isinstance(name, str) or not registry.has(role, name):
+        return None, [Problem(file, f"{key}.name", name, registry.unknown_message(role, name))]
+    comp_cls = registry.get(role, name)
+    params_raw = {k: v for k, v in raw.items() if k != "name"}
+    params, problems = validate_model(params_raw, comp_cls.Params, key, file)
+    if params is None:
+        return None, problems
+    return comp_cls(params), problems
