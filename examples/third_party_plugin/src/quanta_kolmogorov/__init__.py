@@ -1,0 +1,1 @@
+"""Example third-party plugin for quanta: a Kolmogorov body force."""
