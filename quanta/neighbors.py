@@ -87,34 +87,24 @@ def bin_particles(x, lo, inv_cell, ncx, ncy, cell_start, order):
         counts[c] += 1
 
 
+@njit(cache=True, inline="always")
+def _axis_cell(i, n, periodic, length):
+    """Cell index i along an axis of n cells: (index, shift, inside)."""
+    if i < 0:
+        return i + n, -length, periodic
+    if i >= n:
+        return i - n, length, periodic
+    return i, 0.0, True
+
+
 @njit(cache=True)
 def neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly):
     """Index of the neighbour cell (cx+dcx, cy+dcy) and the shift to add to its
     particles' positions; index -1 where it lies outside a non-periodic side."""
-    nx = cx + dcx
-    ny = cy + dcy
-    sx = 0.0
-    sy = 0.0
-    if nx < 0:
-        if not per_x:
-            return -1, 0.0, 0.0
-        nx += ncx
-        sx = -lx
-    elif nx >= ncx:
-        if not per_x:
-            return -1, 0.0, 0.0
-        nx -= ncx
-        sx = lx
-    if ny < 0:
-        if not per_y:
-            return -1, 0.0, 0.0
-        ny += ncy
-        sy = -ly
-    elif ny >= ncy:
-        if not per_y:
-            return -1, 0.0, 0.0
-        ny -= ncy
-        sy = ly
+    nx, sx, okx = _axis_cell(cx + dcx, ncx, per_x, lx)
+    ny, sy, oky = _axis_cell(cy + dcy, ncy, per_y, ly)
+    if not (okx and oky):
+        return -1, 0.0, 0.0
     return ny * ncx + nx, sx, sy
 
 

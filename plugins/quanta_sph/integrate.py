@@ -13,21 +13,8 @@ from numba import njit, prange
 
 
 @njit(parallel=True, cache=True)
-def kick_drift(x, v, rho, a, drho, kind, evolves, dt):
-    h = 0.5 * dt
-    for i in prange(x.shape[0]):
-        k = kind[i]
-        if k == 0:
-            v[i, 0] += h * a[i, 0]
-            v[i, 1] += h * a[i, 1]
-            x[i, 0] += dt * v[i, 0]
-            x[i, 1] += dt * v[i, 1]
-        if evolves[k]:
-            rho[i] += h * drho[i]
-
-
-@njit(parallel=True, cache=True)
 def kick(v, rho, a, drho, kind, evolves, dt):
+    """Half a step of velocity (fluid) and density (fluid and evolving walls)."""
     h = 0.5 * dt
     for i in prange(v.shape[0]):
         k = kind[i]
@@ -36,6 +23,15 @@ def kick(v, rho, a, drho, kind, evolves, dt):
             v[i, 1] += h * a[i, 1]
         if evolves[k]:
             rho[i] += h * drho[i]
+
+
+@njit(parallel=True, cache=True)
+def drift(x, v, kind, dt):
+    """A whole step of position (fluid particles only)."""
+    for i in prange(x.shape[0]):
+        if kind[i] == 0:
+            x[i, 0] += dt * v[i, 0]
+            x[i, 1] += dt * v[i, 1]
 
 
 # codes returned by health(); the phase turns them into messages
@@ -69,15 +65,4 @@ def health(x, v, rho, kind, evolves, mat, rho0, c0, lo, hi, per_x, per_y, rmin, 
     return OK, -1
 
 
-@njit(cache=True)
-def zero_momentum_check(m, a, kind):  # pragma: no cover - used by tests
-    sx = 0.0
-    sy = 0.0
-    for i in range(m.shape[0]):
-        if kind[i] == 0:
-            sx += m[i] * a[i, 0]
-            sy += m[i] * a[i, 1]
-    return sx, sy
-
-
-__all__ = ["kick_drift", "kick", "health", "np"]
+__all__ = ["kick", "drift", "health", "np"]

@@ -149,7 +149,8 @@ class SPHRuntime:
     # -- the stages -------------------------------------------------------------------
     def _predict(self, dt):
         st = self.store
-        I.kick_drift(st["x"], st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
+        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
+        I.drift(st["x"], st["v"], st["kind"], dt)
 
     def _wrap(self, dt):
         self.periodic.apply(self.store["x"], self.lo, self.length)
