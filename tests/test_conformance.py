@@ -21,10 +21,12 @@ def test_kernel_conformance(kernel):
 
 @pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
 @settings(max_examples=40, deadline=None)
-@given(h_over_dx=st.floats(1.2, 2.0), ox=st.floats(0, 1), oy=st.floats(0, 1))
-def test_kernel_sums_to_one_on_any_lattice(kernel, h_over_dx, ox, oy):
-    """A lattice sum of W is 1 to 0.5 % for any shift of the evaluation point."""
-    kernel_suite.check_normalised(kernel, h_over_dx, (ox, oy), tol=5e-3)
+@given(frac=st.floats(0, 1), ox=st.floats(0, 1), oy=st.floats(0, 1))
+def test_kernel_sums_to_one_on_any_lattice(kernel, frac, ox, oy):
+    """A lattice sum of W is 1 to 0.5 % for any shift of the evaluation point, over the
+    kernel's declared h/dx range."""
+    lo, hi = kernel.h_over_dx_range
+    kernel_suite.check_normalised(kernel, lo + frac * (hi - lo), (ox, oy), tol=5e-3)
 
 
 @pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)

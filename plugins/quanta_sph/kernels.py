@@ -19,6 +19,8 @@ from quanta.component import Component
 class Kernel(Component):
     role = "kernel"
     support: ClassVar[float] = 2.0
+    #: the h/dx range over which a lattice sum of W is 1 to 0.5 % (conformance-tested)
+    h_over_dx_range: ClassVar[tuple[float, float]] = (1.2, 2.0)
 
     @staticmethod
     def W_ref(r, h):  # pragma: no cover - abstract
@@ -76,3 +78,149 @@ class CubicSpline(Kernel):
         q = np.asarray(r, dtype=float) / h
         d = np.where(q < 1, -3 * q + 2.25 * q**2, np.where(q < 2, -0.75 * np.clip(2 - q, 0, None) ** 2, 0.0))
         return _S2 / h**3 * d
+
+
+# ---- Gaussian (Gingold & Monaghan 1977), truncated at 3h and renormalised ------------------
+_G_NORM = 1.0 / (math.pi * (1.0 - math.exp(-9.0)))
+
+
+@njit(cache=True, fastmath=True)
+def gaussian_W(r, h):
+    q = r / h
+    if q < 3.0:
+        return _G_NORM / (h * h) * math.exp(-q * q)
+    return 0.0
+
+
+@njit(cache=True, fastmath=True)
+def gaussian_F(r, h):
+    q = r / h
+    if q < 3.0:
+        return -2.0 * _G_NORM / (h * h * h * h) * math.exp(-q * q)
+    return 0.0
+
+
+class Gaussian(Kernel):
+    """Gaussian exp(-q^2) / (pi h^2) (Gingold & Monaghan 1977), truncated at q = 3 and renormalised."""
+
+    name = "gaussian"
+    summary = "Gaussian kernel (Gingold & Monaghan 1977), truncated at 3h"
+    support = 3.0
+    W = staticmethod(gaussian_W)
+    F = staticmethod(gaussian_F)
+
+    @staticmethod
+    def W_ref(r, h):
+        q = np.asarray(r, dtype=float) / h
+        return np.where(q < 3, _G_NORM / h**2 * np.exp(-(q**2)), 0.0)
+
+    @staticmethod
+    def dWdr_ref(r, h):
+        q = np.asarray(r, dtype=float) / h
+        return np.where(q < 3, -2.0 * q * _G_NORM / h**3 * np.exp(-(q**2)), 0.0)
+
+
+# ---- piecewise quintic (Morris, Fox & Zhu 1997) ------------------------------------------
+_Q2 = 7.0 / (478.0 * math.pi)
+
+
+@njit(cache=True, fastmath=True)
+def quintic_W(r, h):
+    q = r / h
+    if q >= 3.0:
+        return 0.0
+    t3 = 3.0 - q
+    w = t3 * t3 * t3 * t3 * t3
+    if q < 2.0:
+        t2 = 2.0 - q
+        w -= 6.0 * t2 * t2 * t2 * t2 * t2
+        if q < 1.0:
+            t1 = 1.0 - q
+            w += 15.0 * t1 * t1 * t1 * t1 * t1
+    return _Q2 / (h * h) * w
+
+
+@njit(cache=True, fastmath=True)
+def quintic_F(r, h):
+    q = r / h
+    if q >= 3.0 or q == 0.0:
+        if q == 0.0:
+            # limit of (1/r) dW/dr at r -> 0: (1/h^2) d2W/dq2 / h^2 at q = 0
+            return _Q2 / (h * h * h * h) * (20.0 * 27.0 - 120.0 * 8.0 + 300.0)
+        return 0.0
+    t3 = 3.0 - q
+    d = -5.0 * t3 * t3 * t3 * t3
+    if q < 2.0:
+        t2 = 2.0 - q
+        d += 30.0 * t2 * t2 * t2 * t2
+        if q < 1.0:
+            t1 = 1.0 - q
+            d -= 75.0 * t1 * t1 * t1 * t1
+    return _Q2 / (h * h * h) * d / r
+
+
+class Quintic(Kernel):
+    """Piecewise quintic spline (Morris, Fox & Zhu 1997); support 3h; 2D norm 7 / (478 pi h^2)."""
+
+    name = "quintic"
+    summary = "piecewise quintic spline (Morris, Fox & Zhu 1997), support 3h"
+    support = 3.0
+    W = staticmethod(quintic_W)
+    F = staticmethod(quintic_F)
+
+    @staticmethod
+    def W_ref(r, h):
+        q = np.asarray(r, dtype=float) / h
+        c = lambda a: np.clip(a - q, 0, None)  # noqa: E731
+        return _Q2 / h**2 * (c(3) ** 5 - 6 * c(2) ** 5 + 15 * c(1) ** 5)
+
+    @staticmethod
+    def dWdr_ref(r, h):
+        q = np.asarray(r, dtype=float) / h
+        c = lambda a: np.clip(a - q, 0, None)  # noqa: E731
+        return _Q2 / h**3 * (-5 * c(3) ** 4 + 30 * c(2) ** 4 - 75 * c(1) ** 4)
+
+
+# ---- Wendland C2 (Wendland 1995; Dehnen & Aly 2012 normalisation) ------------------------
+_WC2 = 7.0 / (4.0 * math.pi)
+
+
+@njit(cache=True, fastmath=True)
+def wendland_c2_W(r, h):
+    q = r / h
+    if q < 2.0:
+        t = 1.0 - 0.5 * q
+        return _WC2 / (h * h) * t * t * t * t * (2.0 * q + 1.0)
+    return 0.0
+
+
+@njit(cache=True, fastmath=True)
+def wendland_c2_F(r, h):
+    q = r / h
+    if q < 2.0:
+        t = 1.0 - 0.5 * q
+        return -5.0 * _WC2 / (h * h * h * h) * t * t * t
+    return 0.0
+
+
+class WendlandC2(Kernel):
+    """Wendland C2: 7 / (4 pi h^2) (1 - q/2)^4 (2q + 1), support 2h; no pairing instability."""
+
+    name = "wendland_c2"
+    summary = "Wendland C2 kernel (Wendland 1995), support 2h"
+    support = 2.0
+    h_over_dx_range = (1.7, 3.0)
+    W = staticmethod(wendland_c2_W)
+    F = staticmethod(wendland_c2_F)
+
+    @staticmethod
+    def W_ref(r, h):
+        q = np.asarray(r, dtype=float) / h
+        t = np.clip(1 - 0.5 * q, 0, None)
+        return _WC2 / h**2 * t**4 * (2 * q + 1)
+
+    @staticmethod
+    def dWdr_ref(r, h):
+        q = np.asarray(r, dtype=float) / h
+        t = np.clip(1 - 0.5 * q, 0, None)
+        return -5.0 * _WC2 / h**3 * q * t**3

@@ -7,7 +7,7 @@ from .boundaries import Periodic
 from .density import Continuity
 from .eos import Linear, Tait
 from .forces import UniformBodyForce
-from .kernels import CubicSpline
+from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
 from .phase import SPHPhase
 from .viscosity import Laminar
 from .walls import MorrisWall, RepulsiveWall
@@ -15,7 +15,7 @@ from .walls import MorrisWall, RepulsiveWall
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Continuity, Tait, Linear, Laminar, MorrisWall, RepulsiveWall,
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Tait, Linear, Laminar, MorrisWall, RepulsiveWall,
             UniformBodyForce, Periodic]
 
 

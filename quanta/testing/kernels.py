@@ -18,7 +18,11 @@ def lattice_sum(kernel, h_over_dx: float, offset=(0.0, 0.0), h: float = 1.0) -> 
     return float(np.sum(kernel.W_ref(r, h)) * dx * dx)
 
 
-def check_normalised(kernel, h_over_dx: float = 1.3, offset=(0.0, 0.0), tol: float = 5e-3) -> None:
+def check_normalised(kernel, h_over_dx: float | None = None, offset=(0.0, 0.0), tol: float = 5e-3) -> None:
+    """Lattice sum of W is 1 within ``tol`` (default h/dx: the middle of the kernel's ``h_over_dx_range``)."""
+    if h_over_dx is None:
+        lo, hi = getattr(kernel, "h_over_dx_range", (1.2, 2.0))
+        h_over_dx = 0.5 * (lo + hi)
     s = lattice_sum(kernel, h_over_dx, offset)
     assert abs(s - 1.0) < tol, f"{kernel.name}: lattice sum of W is {s:.6f}, not 1 (h/dx = {h_over_dx}, offset {offset})"
 
@@ -46,7 +50,7 @@ def check_positive(kernel, h: float = 1.0) -> None:
 
 def check_gradient(kernel, h: float = 1.0) -> None:
     """dW/dr matches a finite difference of W; compiled F matches dWdr_ref / r; compiled W matches W_ref."""
-    r = np.linspace(0.05, kernel.support * h * 0.995, 301) * 1.0
+    r = np.linspace(0.05, kernel.support * h * 0.995, 301) * h
     eps = 1e-6 * h
     fd = (kernel.W_ref(r + eps, h) - kernel.W_ref(r - eps, h)) / (2 * eps)
     ref = kernel.dWdr_ref(r, h)
