@@ -5,18 +5,27 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from quanta.registry import Registry
+from quanta.testing import SUITES
 from quanta.testing import eos as eos_suite
 from quanta.testing import kernels as kernel_suite
 
 REG = Registry()
+ALL = [(e, i) for e in REG.entries() for i in range(len(e.component.examples))]
+
+
+def test_every_registered_role_has_a_conformance_suite():
+    """Fails when a component is registered (ours or a third party's) whose role has no suite."""
+    missing = sorted({e.role for e in REG.entries()} - set(SUITES))
+    assert not missing, f"roles without a conformance suite in quanta.testing.SUITES: {missing}"
+
+
+@pytest.mark.parametrize("entry,example", ALL, ids=[f"{e.role}-{e.name}[{i}]" for e, i in ALL])
+def test_conformance_suite(entry, example):
+    """The role's public suite, over every registered component and each of its example parameter sets."""
+    SUITES[entry.role].check_all(entry.component.from_example(example), registry=REG)
 KERNELS = [REG.get("kernel", n).from_example() for n in REG.names("kernel")]
 EOSES = [(f"{n}[{i}]", REG.get("eos", n).from_example(i)) for n in REG.names("eos")
          for i in range(len(REG.get("eos", n).examples))]
-
-
-@pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
-def test_kernel_conformance(kernel):
-    kernel_suite.check_all(kernel)
 
 
 @pytest.mark.parametrize("kernel", KERNELS, ids=lambda k: k.name)
@@ -39,11 +48,6 @@ def test_kernel_compact_and_odd(kernel, dx, dy, h):
         assert kernel.W(r, h) == 0.0 and kernel.F(r, h) == 0.0
     else:
         assert kernel.W(r, h) > 0.0
-
-
-@pytest.mark.parametrize("name,eos", EOSES, ids=[e[0] for e in EOSES])
-def test_eos_conformance(name, eos):
-    eos_suite.check_all(eos)
 
 
 @pytest.mark.parametrize("name,eos", EOSES, ids=[e[0] for e in EOSES])

@@ -42,6 +42,53 @@ def limits(v, a, rho, kind, mat, eos_prm):
     return math.sqrt(vmax), cmax, math.sqrt(amax)
 '''
 
+WALL_A_RATE = '''\
+                        if ka != 0:
+                            if kb != 0:
+                                continue
+                            r = math.sqrt(r2)
+                            F = kernel_F(r, h)
+                            drs += density_rate(m[ib], rhoa, rho[ib], (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry, F)
+                            continue
+'''
+
+DENSITY_SUM = '''
+@njit(parallel=True, fastmath=True, cache=True)
+def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, kind, evolves, shepard, out):
+    """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included);
+    with shepard, divided by sum_b (m_b / rho_b) W_ab.  Wall particles keep their density."""
+    w0 = kernel_W(0.0, h)
+    for c in prange(ncx * ncy):
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+            if kind[ia] != 0:
+                out[ia] = rho[ia]
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            s = m[ia] * w0
+            nrm = m[ia] / rho[ia] * w0
+            for dcy in range(-1, 2):
+                for dcx in range(-1, 2):
+                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
+                    if nc < 0:
+                        continue
+                    for ib in range(cell_start[nc], cell_start[nc + 1]):
+                        rx = xa - x[ib, 0] - sx
+                        ry = ya - x[ib, 1] - sy
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rc2 or ib == ia:
+                            continue
+                        kb = kind[ib]
+                        if kb != 0 and evolves[kb] == 0:
+                            continue
+                        w = kernel_W(math.sqrt(r2), h)
+                        s += m[ib] * w
+                        nrm += m[ib] / rho[ib] * w
+            out[ia] = s / nrm if shepard else s
+'''
+
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, m, kind, mat, setx, wn, wd,
@@ -78,14 +125,7 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, m, k
                         if r2 >= rc2 or ib == ia:
                             continue
                         kb = kind[ib]
-                        if ka != 0:
-                            if kb != 0:
-                                continue
-                            r = math.sqrt(r2)
-                            F = kernel_F(r, h)
-                            drs += density_rate(m[ib], rhoa, rho[ib], (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry, F)
-                            continue
-                        r = math.sqrt(r2)
+{WALL_A}                        r = math.sqrt(r2)
                         F = kernel_F(r, h)
                         mb = m[ib]
                         if kb == 0:
@@ -164,8 +204,10 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> t
             imports.append(f"{name} = {alias}.{attr}")
         deps.append(cls)
 
-    use(type(kernel), "_kernel", [("F", "kernel_F")])
-    use(type(density), "_density", [("rate", "density_rate")])
+    rate = density.kind == "rate"
+    use(type(kernel), "_kernel", [("F", "kernel_F"), ("W", "kernel_W")])
+    if rate:
+        use(type(density), "_density", [("rate", "density_rate")])
     use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed")])
     if viscosity is not None:
         use(type(viscosity), "_visc", [("accel", "visc_accel")])
@@ -178,7 +220,10 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> t
         seen[k] = model
     if body_force is not None:
         use(type(body_force), "_body", [("accel", "body_accel")])
-    body = [RATES_HEAD]
+    head = RATES_HEAD.replace("{WALL_A}", WALL_A_RATE if rate else "")
+    if not rate:  # summation: walls have no rates, and no density rate is summed
+        head = head.replace("if ka != 0 and evolves[ka] == 0:", "if ka != 0:")
+    body = [head]
     if viscosity is not None:
         body.append(FLUID_VISC)
     for k, model in seen.items():
@@ -191,5 +236,9 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> t
             body.append(WALL_FORCE.format(k=k))
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
     body.append(tail)
-    source = HEADER.format(imports="\n".join(imports)) + EOS_AND_LIMITS + "".join(body)
+    source = "".join(body)
+    if not rate:
+        source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
+        source = DENSITY_SUM + source
+    source = HEADER.format(imports="\n".join(imports)) + EOS_AND_LIMITS + source
     return source, deps

@@ -4,7 +4,7 @@ from __future__ import annotations
 from quanta import hookimpl
 
 from .boundaries import Periodic
-from .density import Continuity
+from .density import Continuity, Summation
 from .eos import Linear, Tait
 from .forces import UniformBodyForce
 from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
@@ -15,7 +15,7 @@ from .walls import MorrisWall, RepulsiveWall
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Tait, Linear, Laminar, MorrisWall, RepulsiveWall,
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, Laminar, MorrisWall, RepulsiveWall,
             UniformBodyForce, Periodic]
 
 

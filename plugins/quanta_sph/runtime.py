@@ -83,6 +83,9 @@ class SPHRuntime:
         for k, model in enumerate(self.wall_models, start=1):
             self.evolves[k] = 1 if model.in_pressure else 0
         self.needs_geometry = any(m.needs_geometry for m in self.wall_models)
+        self.summation = self.density.kind == "sum"
+        # which kinds integrate rho from a rate: all that take part, unless density is a summation
+        self.rho_integrated = np.zeros_like(self.evolves) if self.summation else self.evolves
 
         # particle store
         n_f = [len(x) for x in cfg.fluid_x]
@@ -143,13 +146,14 @@ class SPHRuntime:
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
         self._snap = None
         self._snap_stamp = (0, 0.0)
+        self._rho_spare = None
         self._step = 0
         self._time = 0.0
 
     # -- the stages -------------------------------------------------------------------
     def _predict(self, dt):
         st = self.store
-        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
+        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
         I.drift(st["x"], st["v"], st["kind"], dt)
 
     def _wrap(self, dt):
@@ -159,6 +163,15 @@ class SPHRuntime:
         st = self.store
         order = self.grid.bin(st["x"])
         st.permute(order, self.permuted)
+
+    def _density_sum(self, dt=0.0):
+        st = self.store
+        g = self.grid
+        out = self._rho_spare if self._rho_spare is not None and len(self._rho_spare) == st.n else np.empty(st.n)
+        self.mod.density_sum(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+                             self.rc * self.rc, self.h, st["x"], st["rho"], st["m"], st["kind"], self.evolves,
+                             self.density.params.shepard, out)
+        self._rho_spare, st.arrays["rho"] = st.arrays["rho"], out
 
     def _pressure(self, dt=0.0):
         st = self.store
@@ -176,7 +189,7 @@ class SPHRuntime:
 
     def _correct(self, dt):
         st = self.store
-        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.evolves, dt)
+        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
 
     def step(self, dt):
         """One whole step (what the plan's stages do in order); used by benchmarks."""
@@ -187,7 +200,8 @@ class SPHRuntime:
     def stages(self) -> list[Stage]:
         names = self.component_names()
         walls = [f"wall: {m.name}" for m in self.wall_models]
-        out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"], "v += dt/2 a, rho += dt/2 drho, x += dt v", self._predict)]
+        rho_kick = "" if self.summation else ", rho += dt/2 drho"
+        out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}, x += dt v", self._predict)]
         if self.periodic is not None:
             axes = ", ".join(self.periodic.params.axes)
             out.append(Stage("sph", "boundaries", "periodic_wrap", ["boundary: periodic"],
@@ -195,13 +209,19 @@ class SPHRuntime:
         out.append(Stage("sph", "neighbours", "cell_list", [],
                          f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.rc:.4g} m; "
                          "arrays reordered by cell", self._neighbours))
+        if self.summation:
+            norm = "Shepard-normalised " if self.density.params.shepard else ""
+            out.append(Stage("sph", "density", "density_sum", [names["density"]],
+                             f"{norm}summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
+                             self._density_sum))
         out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
-        terms = [names["density"], "pressure gradient"] + ([names["viscosity"]] if self.viscosity else []) + walls
+        terms = ([] if self.summation else [names["density"]]) + ["pressure gradient"] + ([names["viscosity"]] if self.viscosity else []) + walls
         if self.body_force is not None:
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
-                         "one fused gather loop: d(rho)/dt and acceleration of each particle", self._rates))
-        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], "v += dt/2 a, rho += dt/2 drho", self._correct))
+                         "one fused gather loop: " + ("" if self.summation else "d(rho)/dt and ")
+                         + "acceleration of each particle", self._rates))
+        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
         out.append(Stage("sph", "check", "blow_up_check", [],
                          "NaN/inf, density ratio, Mach number, particles leaving the domain (run by the loop after each step)"))
         return out
@@ -218,8 +238,10 @@ class SPHRuntime:
             out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
         if not self.needs_geometry:
             out.append(Skipped("sph", "wall_normal, wall_depth fields", "no wall model needs wall geometry"))
-        if self.density.kind == "rate":
+        if not self.summation:
             out.append(Skipped("sph", "density summation pass", f"density scheme {self.density.name!r} is a rate in the pair loop"))
+        else:
+            out.append(Skipped("sph", "density rate", f"density scheme {self.density.name!r} sums the density; no rate is integrated"))
         return out
 
     def component_names(self) -> dict:
@@ -243,6 +265,8 @@ class SPHRuntime:
     # -- loop interface ---------------------------------------------------------------
     def prime(self):
         self._neighbours()
+        if self.summation:
+            self._density_sum()
         self._pressure()
         self._rates()
         self._save_snapshot(0, 0.0)

@@ -8,9 +8,20 @@ a plugin author runs them on theirs (see ``docs/plugin-authors.md``)::
     from quanta.testing import kernels
     kernels.check_all(MyKernel())
 """
-from . import eos, kernels
+from types import SimpleNamespace
 
-#: the roles that have a conformance suite, and the module that checks them
-SUITES = {"kernel": kernels, "eos": eos}
+from . import density, eos, kernels, misc, viscosity, walls
 
-__all__ = ["SUITES", "kernels", "eos"]
+#: every role and the suite that checks its components: ``SUITES[role].check_all(component)``
+SUITES = {
+    "kernel": kernels,
+    "eos": eos,
+    "density": density,
+    "viscosity": viscosity,
+    "wall": walls,
+    "body_force": SimpleNamespace(check_all=misc.check_body_force),
+    "boundary": SimpleNamespace(check_all=misc.check_boundary),
+    "phase": SimpleNamespace(check_all=misc.check_phase),
+}
+
+__all__ = ["SUITES", "kernels", "eos", "density", "viscosity", "walls", "misc"]

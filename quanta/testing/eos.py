@@ -57,7 +57,7 @@ def check_sound_speed(eos, rho: float, rho0: float = 1000.0) -> None:
         f"{eos.name}: c^2 = {c * c} but dp/drho = {dpdrho} at rho = {rho}"
 
 
-def check_all(eos, rho0: float = 1000.0) -> None:
+def check_all(eos, registry=None, rho0: float = 1000.0) -> None:
     check_reference_state(eos, rho0)
     check_monotone(eos, rho0)
     for f in (0.9, 0.99, 1.0, 1.01, 1.1):

@@ -73,7 +73,7 @@ def check_odd_gradient(kernel, dx: float, dy: float, h: float = 1.0) -> None:
     assert kernel.W(r, h) == kernel.W(float(np.hypot(-dx, -dy)), h)
 
 
-def check_all(kernel) -> None:
+def check_all(kernel, registry=None) -> None:
     check_integral(kernel)
     check_normalised(kernel)
     check_support(kernel)

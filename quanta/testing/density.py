@@ -1,0 +1,37 @@
+"""Conformance checks for density schemes (role ``density``)."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import sph
+
+
+def check_lattice_at_rest(density, registry=None, steps: int = 5, tol: float = 1e-3) -> None:
+    """A uniform lattice at rest has the reference density (to ``tol``: an unnormalised
+    summation carries the kernel's lattice error) and keeps it exactly."""
+    params = density.params.model_dump()
+    sim, ph = sph.build(sph.box_scene(400, density={"name": density.name, **params}), registry)
+    st = ph.store
+    rho = st["rho"].copy()
+    assert np.allclose(rho, 1000.0, rtol=tol), f"{density.name}: lattice at rest has rho = {rho.min()}..{rho.max()} != rho0"
+    assert np.allclose(rho, rho[0], rtol=1e-12), f"{density.name}: a uniform lattice has non-uniform density"
+    for _ in range(steps):
+        ph.step(1e-4)
+    assert np.allclose(st["rho"], rho[0], rtol=1e-12), f"{density.name}: rho drifted on a lattice at rest"
+
+
+def check_uniform_translation(density, registry=None) -> None:
+    """Moving the whole lattice at one velocity changes no density."""
+    params = density.params.model_dump()
+    data = sph.box_scene(400, density={"name": density.name, **params})
+    data["fluid"][0]["velocity"] = [0.3, -0.2]
+    sim, ph = sph.build(data, registry)
+    for _ in range(5):
+        ph.step(1e-4)
+    rho = ph.store["rho"]
+    assert np.allclose(rho, rho[0], rtol=1e-10), f"{density.name}: a translating lattice changed density"
+
+
+def check_all(density, registry=None) -> None:
+    check_lattice_at_rest(density, registry)
+    check_uniform_translation(density, registry)

@@ -1,0 +1,44 @@
+"""Conformance checks for viscosity terms (role ``viscosity``)."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import sph
+
+
+def _box(visc, registry):
+    params = visc.params.model_dump()
+    return sph.build(sph.box_scene(400, viscosity={"name": visc.name, **params}), registry)
+
+
+def check_momentum(visc, registry=None) -> None:
+    """Pair terms sum to zero in a periodic box (with pressure off: equal densities, p = 0)."""
+    sim, ph = _box(visc, registry)
+    sph.stir(ph, seed=2, drho=0.0)
+    st = ph.store
+    ma = st["m"][:, None] * st["a"]
+    assert np.all(np.abs(ma.sum(axis=0)) < 1e-12 * np.abs(ma).sum()), f"{visc.name}: total force is not zero"
+
+
+def check_rigid_translation(visc, registry=None) -> None:
+    """A uniformly moving lattice feels no viscous force."""
+    params = visc.params.model_dump()
+    data = sph.box_scene(400, viscosity={"name": visc.name, **params})
+    data["fluid"][0]["velocity"] = [0.2, 0.1]
+    sim, ph = sph.build(data, registry)
+    assert np.abs(ph.store["a"]).max() < 1e-10, f"{visc.name}: force on a rigidly translating fluid"
+
+
+def check_dissipative(visc, registry=None) -> None:
+    """Viscosity removes kinetic energy from a stirred fluid: sum m v . a_visc < 0."""
+    sim, ph = _box(visc, registry)
+    sph.stir(ph, seed=4, dx_frac=0.0, drho=0.0)  # on the lattice, p uniform: only viscosity acts
+    st = ph.store
+    power = float(np.sum(st["m"][:, None] * st["v"] * st["a"]))
+    assert power < 0, f"{visc.name}: viscous power {power} is not negative"
+
+
+def check_all(visc, registry=None) -> None:
+    check_momentum(visc, registry)
+    check_rigid_translation(visc, registry)
+    check_dissipative(visc, registry)
