@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from quanta.component import Params
 from quanta.errors import MISSING, Problem
@@ -50,7 +50,29 @@ class FluidConfig(Params):
     rho0: float = Field(gt=0, description="reference density (kg/m^3)")
     nu: float = Field(0.0, ge=0, description="kinematic viscosity (m^2/s)")
     fill: FillConfig
-    velocity: Pair = Field([0.0, 0.0], description="initial velocity (m/s)")
+    velocity: Annotated[list[float | str], Field(min_length=2, max_length=2)] = Field(
+        [0.0, 0.0], description="initial velocity (m/s): numbers or expressions of x and y")
+    pressure: float | str | None = Field(None, description="initial pressure (Pa), number or expression; sets rho through the EOS")
+    density: float | str | None = Field(None, description="initial density (kg/m^3), number or expression; default rho0")
+
+    @field_validator("velocity", "pressure", "density")
+    @classmethod
+    def _expressions(cls, value):
+        from quanta.expressions import ExpressionError, check
+
+        for item in value if isinstance(value, list) else [value]:
+            if isinstance(item, str):
+                try:
+                    check(item)
+                except ExpressionError as exc:
+                    raise ValueError(f"{item!r}: {exc}") from None
+        return value
+
+    @model_validator(mode="after")
+    def _one_initial_state(self):
+        if self.pressure is not None and self.density is not None:
+            raise ValueError("give at most one of pressure or density")
+        return self
 
 
 class PlaneConfig(Params):
@@ -123,6 +145,8 @@ class SPHConfig:
     fluids: list[FluidConfig]
     fluid_x: list[np.ndarray]
     walls: list[WallSet] = field(default_factory=list)
+    fluid_v: list[np.ndarray] = field(default_factory=list)     # initial velocities (n, 2)
+    fluid_rho: list[np.ndarray] = field(default_factory=list)   # initial densities (n,)
 
     @property
     def spacing(self) -> float:
@@ -212,16 +236,6 @@ def validate_sph(sub: dict, core, registry, file: str):
         if w.fluid is not None and w.fluid not in [f.name for f in fluids]:
             problems.append(Problem(file, f"wall[{i}].fluid", w.fluid,
                                     f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
-    eos = components.get("eos")
-    if eos is not None and core is not None:
-        for i, f in enumerate(fluids):
-            speed = math.hypot(*f.velocity)
-            c0 = eos.c0(f.rho0)
-            if speed >= core.limits.max_mach * c0:
-                problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity),
-                                        f"|v| = {speed:g} m/s is not below max_mach * c0 = {core.limits.max_mach * c0:g} m/s; "
-                                        "raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
-
     if core is None or table is None or not fluid_ok or not fluids:
         return None, problems
 
@@ -299,6 +313,46 @@ def validate_sph(sub: dict, core, registry, file: str):
                     problems.append(Problem(file, f"wall[{j}]", w.name,
                                             f"{int(close.sum())} wall particles overlap fluid {f.name!r} (closer than half a "
                                             "spacing); the fluid region must end where the wall surface begins"))
+    # ---- initial fields -------------------------------------------------------------
+    from quanta.expressions import ExpressionError, evaluate
+
+    eos = components.get("eos")
+    fluid_v, fluid_rho = [], []
+    for i, (f, xs) in enumerate(zip(fluids, fluid_x)):
+        X, Y = xs[:, 0], xs[:, 1]
+        try:
+            v = np.column_stack([evaluate(f.velocity[0], X, Y), evaluate(f.velocity[1], X, Y)])
+        except ExpressionError as exc:
+            problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity), str(exc)))
+            continue
+        rho = np.full(len(xs), f.rho0)
+        try:
+            if f.density is not None:
+                rho = evaluate(f.density, X, Y)
+            elif f.pressure is not None and eos is not None:
+                prm = eos.material_params(f.rho0)
+                rho = np.array([eos.density(p, prm) for p in evaluate(f.pressure, X, Y)])
+        except ExpressionError as exc:
+            problems.append(Problem(file, f"fluid[{i}].{'density' if f.density is not None else 'pressure'}",
+                                    f.density if f.density is not None else f.pressure, str(exc)))
+            continue
+        if eos is not None and core is not None:
+            speed = float(np.hypot(v[:, 0], v[:, 1]).max(initial=0.0))
+            c0 = eos.c0(f.rho0)
+            if speed >= core.limits.max_mach * c0:
+                problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity),
+                                        f"max |v| = {speed:g} m/s is not below max_mach * c0 = {core.limits.max_mach * c0:g} m/s; "
+                                        "raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
+        ratio = rho / f.rho0
+        if not (np.all(np.isfinite(ratio)) and ratio.min() > core.limits.min_density_ratio
+                and ratio.max() < core.limits.max_density_ratio):
+            problems.append(Problem(file, f"fluid[{i}].{'density' if f.density is not None else 'pressure'}",
+                                    f.density if f.density is not None else f.pressure,
+                                    f"initial rho / rho0 spans {np.nanmin(ratio):.4g}..{np.nanmax(ratio):.4g}, outside "
+                                    f"the [limits] density ratios {core.limits.min_density_ratio:g}..{core.limits.max_density_ratio:g}"))
+        fluid_v.append(v)
+        fluid_rho.append(rho)
+
     if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
         return None, problems
-    return SPHConfig(table, components, fluids, fluid_x, walls), problems
+    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho), problems

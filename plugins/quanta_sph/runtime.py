@@ -103,9 +103,9 @@ class SPHRuntime:
         for fi, (f, xs) in enumerate(zip(fluids, cfg.fluid_x)):
             sl = slice(i0, i0 + len(xs))
             st["x"][sl] = xs
-            st["v"][sl] = f.velocity
-            st["m"][sl] = f.rho0 * f.fill.spacing**2
-            st["rho"][sl] = f.rho0
+            st["v"][sl] = cfg.fluid_v[fi]
+            st["m"][sl] = cfg.fluid_rho[fi] * f.fill.spacing**2  # the lattice's own density
+            st["rho"][sl] = cfg.fluid_rho[fi]
             st["mat"][sl] = fi
             st["kind"][sl] = 0
             st["set"][sl] = set_index

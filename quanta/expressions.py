@@ -1,0 +1,65 @@
+"""Safe arithmetic expressions of position, for initial fields given in a scene.
+
+``"0.01 * sin(2 * pi * x / 0.5e-3) * cos(2 * pi * y / 0.5e-3)"``: numbers, ``x`` and ``y``
+(metres), ``pi`` and ``e``, the operators ``+ - * / ** %``, and the functions below; anything
+else (attribute access, other names, calls of other functions) is refused when the scene is
+validated, with a message naming what is not allowed.
+"""
+from __future__ import annotations
+
+import ast
+import math
+
+import numpy as np
+
+FUNCTIONS = {
+    "sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log, "sqrt": np.sqrt,
+    "abs": np.abs, "tanh": np.tanh, "sinh": np.sinh, "cosh": np.cosh, "arctan2": np.arctan2,
+    "minimum": np.minimum, "maximum": np.maximum, "where": np.where,
+}
+CONSTANTS = {"pi": math.pi, "e": math.e}
+VARIABLES = ("x", "y")
+_OPS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.Mod, ast.USub, ast.UAdd,
+        ast.Lt, ast.LtE, ast.Gt, ast.GtE)
+
+
+class ExpressionError(ValueError):
+    pass
+
+
+def check(text: str) -> ast.Expression:
+    """Parse ``text`` and check that it only uses what is allowed; returns the tree."""
+    try:
+        tree = ast.parse(text, mode="eval")
+    except SyntaxError as exc:
+        raise ExpressionError(f"not a valid expression ({exc.msg})") from None
+    allowed = ", ".join(VARIABLES + tuple(CONSTANTS)) + "; functions " + ", ".join(FUNCTIONS)
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Compare, ast.Load)) or isinstance(node, _OPS):
+            continue
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+            continue
+        if isinstance(node, ast.Name):
+            if node.id in VARIABLES or node.id in CONSTANTS or node.id in FUNCTIONS:
+                continue
+            raise ExpressionError(f"unknown name {node.id!r}; allowed: {allowed}")
+        if isinstance(node, ast.Call):
+            if isinstance(node.func, ast.Name) and node.func.id in FUNCTIONS and not node.keywords:
+                continue
+            raise ExpressionError(f"only these functions may be called: {', '.join(FUNCTIONS)}")
+        raise ExpressionError(f"{type(node).__name__} is not allowed in an expression; allowed: numbers, {allowed}")
+    return tree
+
+
+def evaluate(value, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """A number or an expression string evaluated at positions (x, y); returns float64 like x."""
+    if isinstance(value, (int, float)):
+        return np.full(x.shape, float(value))
+    tree = check(value)
+    env = {"x": x, "y": y, **CONSTANTS, **FUNCTIONS}
+    with np.errstate(all="ignore"):
+        out = eval(compile(tree, "<expression>", "eval"), {"__builtins__": {}}, env)  # noqa: S307 - checked tree
+    out = np.broadcast_to(np.asarray(out, dtype=np.float64), x.shape).copy()
+    if not np.all(np.isfinite(out)):
+        raise ExpressionError(f"{value!r} is not finite at every particle")
+    return out

@@ -1,0 +1,56 @@
+import numpy as np
+import pytest
+
+from quanta.errors import SceneError
+from quanta.expressions import ExpressionError, evaluate
+from quanta.scene import Scene
+from quanta.simulation import Simulation
+from quanta_sph.bench import periodic_box_scene
+
+
+def test_evaluate_numbers_and_expressions():
+    x = np.array([0.0, 0.25, 0.5])
+    y = np.zeros(3)
+    assert np.allclose(evaluate(2, x, y), 2.0)
+    assert np.allclose(evaluate("sin(2*pi*x) + y**2", x, y), np.sin(2 * np.pi * x))
+    assert np.allclose(evaluate("where(x > 0.3, 1.0, -1.0)", x, y), [-1, -1, 1])
+
+
+@pytest.mark.parametrize("text,phrase", [
+    ("__import__('os')", "only these functions"),
+    ("x.real", "Attribute is not allowed"),
+    ("z + 1", "unknown name 'z'"),
+    ("sin(x", "not a valid expression"),
+    ("1/x", "not finite"),
+])
+def test_refused_expressions(text, phrase):
+    with pytest.raises(ExpressionError, match=phrase):
+        evaluate(text, np.array([0.0, 1.0]), np.array([0.0, 1.0]))
+
+
+def test_taylor_green_initial_velocity_and_pressure():
+    data = periodic_box_scene(400)
+    L = data["domain"]["box"][0][1]
+    U = 0.1
+    data["fluid"][0]["velocity"] = [f"-{U}*cos(2*pi*x/{L})*sin(2*pi*y/{L})", f"{U}*sin(2*pi*x/{L})*cos(2*pi*y/{L})"]
+    data["fluid"][0]["pressure"] = f"-0.25*1000*{U}**2*(cos(4*pi*x/{L}) + cos(4*pi*y/{L}))"
+    sim = Simulation(Scene.from_dict(data))
+    st = sim.phases[0].store
+    x, y = st["x"][:, 0], st["x"][:, 1]
+    assert np.allclose(st["v"][:, 0], -U * np.cos(2 * np.pi * x / L) * np.sin(2 * np.pi * y / L))
+    sim.phases[0].prime()  # reorders the particles by cell
+    x, y = st["x"][:, 0], st["x"][:, 1]
+    p_exact = -0.25 * 1000 * U**2 * (np.cos(4 * np.pi * x / L) + np.cos(4 * np.pi * y / L))
+    assert np.allclose(st["p"], p_exact, atol=1e-9 * 1000 * U**2)
+    assert np.allclose(st["m"], st["rho"] * 1e-6)
+
+
+def test_bad_expression_in_a_scene_names_the_key():
+    data = periodic_box_scene(100)
+    data["fluid"][0]["velocity"] = ["open('f')", 0.0]
+    with pytest.raises(SceneError, match=r"fluid\[0\]\.velocity = .*only these functions"):
+        Scene.from_dict(data)
+    data["fluid"][0]["velocity"] = [0.0, 0.0]
+    data["fluid"][0]["density"] = "1000*(1 + 5*x/x)"
+    with pytest.raises(SceneError, match=r"fluid\[0\].density.*outside the \[limits\] density ratios"):
+        Scene.from_dict(data)
