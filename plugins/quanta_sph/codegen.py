@@ -6,7 +6,7 @@ module path and calls them from fused loops written once here:
 * ``rates``: one gather pass over the cell list: for each particle a (fluid, or a
   wall particle whose density evolves) its own d(rho)/dt and acceleration from
   every neighbour (race-free, bitwise deterministic; no pair writes both ends);
-* ``pressure``: the EOS over all particles;
+* ``pressure``: the EOS over all particles (and the sound speed, where a term needs it);
 * ``limits``: the largest speed, sound speed and acceleration (for the time step).
 
 Terms of components a scene does not name are not generated at all.
@@ -24,9 +24,10 @@ from quanta.neighbors import neighbour_cell
 
 EOS_AND_LIMITS = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def pressure(rho, mat, eos_prm, p):
+def pressure(rho, mat, eos_prm, p, cs):
     for i in prange(rho.shape[0]):
         p[i] = eos_pressure(rho[i], eos_prm[mat[i]])
+{CS}
 
 
 @njit(parallel=True, cache=True)
@@ -91,7 +92,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
 
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, m, kind, mat, setx, wn, wd,
+def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
           mu_mat, visc_prm, set_prm, evolves, bf_prm, acc, drho):
     for c in prange(ncx * ncy):
         cx = c % ncx
@@ -139,7 +140,7 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, m, k
 '''
 
 FLUID_VISC = '''\
-                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mu_mat[mat[ib]], r2, F, vx, vy, h, visc_prm)
+                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mu_mat[mat[ib]], {CA}, {CB}, rx, ry, r2, F, vx, vy, h, visc_prm)
                             axs += fvx
                             ays += fvy
 '''
@@ -159,7 +160,7 @@ WALL_NO_PRESSURE = '''\
 '''
 WALL_VISC = '''\
                             wvx, wvy = wall{k}_velocity(vxa, vya, v[ib, 0], v[ib, 1], {geom}, rx, ry, set_prm[setx[ib]])
-                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mua, r2, F, vxa - wvx, vya - wvy, h, visc_prm)
+                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mua, {{CA}}, {{CA}}, rx, ry, r2, F, vxa - wvx, vya - wvy, h, visc_prm)
                             axs += fvx
                             ays += fvy
 '''
@@ -237,8 +238,11 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> t
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
     body.append(tail)
     source = "".join(body)
+    sound = viscosity is not None and getattr(viscosity, "needs_sound_speed", False)
+    source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
     if not rate:
         source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
         source = DENSITY_SUM + source
-    source = HEADER.format(imports="\n".join(imports)) + EOS_AND_LIMITS + source
+    eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], eos_prm[mat[i]])\n" if sound else "")
+    source = HEADER.format(imports="\n".join(imports)) + eos_src + source
     return source, deps

@@ -24,6 +24,7 @@ FIELDS = {
     "rho": FieldSpec("rho", (), np.float64, "density (kg/m^3)"),
     "drho": FieldSpec("drho", (), np.float64, "density rate (kg/m^3/s)"),
     "p": FieldSpec("p", (), np.float64, "pressure (Pa)"),
+    "cs": FieldSpec("cs", (), np.float64, "sound speed (m/s)"),
     "id": FieldSpec("id", (), np.int64, "global particle id"),
     "set": FieldSpec("set", (), np.int32, "index of the particle set"),
     "mat": FieldSpec("mat", (), np.int32, "material (fluid) index for the EOS and viscosity"),
@@ -94,6 +95,9 @@ class SPHRuntime:
         st = self.store = ParticleStore(n)
         for name in ("x", "v", "a", "m", "rho", "drho", "p", "id", "set", "mat", "kind"):
             st.add_field(FIELDS[name])
+        self.needs_sound_speed = bool(getattr(self.viscosity, "needs_sound_speed", False))
+        if self.needs_sound_speed:
+            st.add_field(FIELDS["cs"])
         if self.needs_geometry:
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
@@ -138,7 +142,7 @@ class SPHRuntime:
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p")]
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs")]
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force)
         self.source = source
@@ -175,7 +179,7 @@ class SPHRuntime:
 
     def _pressure(self, dt=0.0):
         st = self.store
-        self.mod.pressure(st["rho"], st["mat"], self.eos_prm, st["p"])
+        self.mod.pressure(st["rho"], st["mat"], self.eos_prm, st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1)
 
     def _rates(self, dt=0.0):
         st = self.store
@@ -183,7 +187,8 @@ class SPHRuntime:
         wn = st["wall_normal"] if self.needs_geometry else _EMPTY2
         wd = st["wall_depth"] if self.needs_geometry else _EMPTY1
         self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                       self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"], st["m"], st["kind"],
+                       self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"],
+                       st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
                        self.bf_prm, st["a"], st["drho"])
 

@@ -1,8 +1,11 @@
 """Viscosity terms.
 
-A viscosity component provides ``accel(m_b, rho_a, rho_b, mu_a, mu_b, r2, F, vx, vy, h, prm)``
-returning the acceleration (ax, ay) of particle a due to neighbour b, with
-``v = v_a - v_b``, ``r2 = |x_ab|^2``, ``F = (1/r) dW/dr``, mu the dynamic viscosity (Pa s).
+A viscosity component provides
+``accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm)`` returning the
+acceleration (ax, ay) of particle a due to neighbour b, with ``(rx, ry) = x_a - x_b``,
+``r2 = |x_ab|^2``, ``(vx, vy) = v_a - v_b``, ``F = (1/r) dW/dr``, mu the dynamic viscosity
+(Pa s) and c the sound speeds (m/s; only filled in when the component sets
+``needs_sound_speed = True``, else 0), and ``prm()`` its float64 parameter row.
 """
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ from quanta.component import Component, Params
 
 
 @njit(cache=True, fastmath=True)
-def laminar_accel(m_b, rho_a, rho_b, mu_a, mu_b, r2, F, vx, vy, h, prm):
+def laminar_accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm):
     fac = m_b * (mu_a + mu_b) * r2 * F / (rho_a * rho_b * (r2 + prm[0] * h * h))
     return fac * vx, fac * vy
 
@@ -34,3 +37,37 @@ class Laminar(Component):
 
     def prm(self) -> np.ndarray:
         return np.array([self.params.eta**2])
+
+
+@njit(cache=True, fastmath=True)
+def artificial_accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm):
+    vr = vx * rx + vy * ry
+    if vr >= 0.0:
+        return 0.0, 0.0
+    mu = h * vr / (r2 + prm[2] * h * h)
+    pi_ab = (-prm[0] * 0.5 * (c_a + c_b) * mu + prm[1] * mu * mu) / (0.5 * (rho_a + rho_b))
+    f = -m_b * pi_ab * F
+    return f * rx, f * ry
+
+
+class ArtificialParams(Params):
+    alpha: float = Field(1.0, ge=0, description="linear (bulk) coefficient (-); 1 for shocks, 0.01-0.1 for liquids")
+    beta: float = Field(2.0, ge=0, description="quadratic (von Neumann-Richtmyer) coefficient (-); 2 for shocks, 0 for liquids")
+    eta: float = Field(0.1, gt=0, lt=1, description="regularisation eta / h (-)")
+
+
+class Artificial(Component):
+    """Monaghan & Gingold (1983): Pi_ab = (-alpha c_ab mu_ab + beta mu_ab^2) / rho_ab for approaching pairs,
+    mu_ab = h v_ab . x_ab / (r^2 + eta^2); a_a -= sum_b m_b Pi_ab grad_a W_ab."""
+
+    role = "viscosity"
+    name = "artificial"
+    summary = "artificial viscosity (Monaghan & Gingold 1983)"
+    Params = ArtificialParams
+    examples = [{}, {"alpha": 0.05, "beta": 0.0}]
+    needs_sound_speed = True
+    accel = staticmethod(artificial_accel)
+
+    def prm(self) -> np.ndarray:
+        p = self.params
+        return np.array([p.alpha, p.beta, p.eta**2])
