@@ -47,6 +47,8 @@ CASES = {
     "duplicate set names": (lambda t: edit(t, 'name = "top"', 'name = "bottom"'), "fluid/wall name", "must be unique"),
     "bad periodic axis": (lambda t: edit(t, 'periodic = ["x"]', 'periodic = ["z"]'), "domain.periodic[0]", "must be one of"),
     "inverted box": (lambda t: edit(t, "[[0.0, 0.4e-3], [-0.3e-3", "[[0.4e-3, 0.0], [-0.3e-3"), "domain", "xmax > xmin"),
+    "physical viscosity ignored": (lambda t: edit(t, 'viscosity = { name = "laminar" }', 'viscosity = { name = "artificial" }'),
+                                   "fluid[0].nu", "does not use the fluid's nu"),
     "too fast for the sound speed": (lambda t: edit(t, "nu = 1.0e-6\n", "nu = 1.0e-6\nvelocity = [1.0, 0.0]\n"),
                                      "fluid[0].velocity", "raise sph.eos.c0"),
 }

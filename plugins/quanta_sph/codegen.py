@@ -93,7 +93,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, evolves, bf_prm, acc, drho):
+          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, acc, drho, dvx):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -114,6 +114,8 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
             axs = 0.0
             ays = 0.0
             drs = 0.0
+            xsx = 0.0
+            xsy = 0.0
             for dcy in range(-1, 2):
                 for dcx in range(-1, 2):
                     nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
@@ -137,6 +139,12 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
                             fp = -mb * (pra + p[ib] / (rhob * rhob)) * F
                             axs += fp * rx
                             ays += fp * ry
+{XSPH}'''
+
+XSPH = '''\
+                            fx = xsph_term(mb, rhoa, rhob, kernel_W(r, h), xsph_prm)
+                            xsx -= fx * vx
+                            xsy -= fx * vy
 '''
 
 FLUID_VISC = '''\
@@ -179,7 +187,7 @@ RATES_TAIL = '''\
 {BODY}
                 acc[ia, 0] = axs
                 acc[ia, 1] = ays
-            else:
+{XSPH_STORE}            else:
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
             drho[ia] = drs
@@ -190,7 +198,7 @@ def _ref(cls) -> str:
     return f"{cls.__module__}:{cls.__qualname__}"
 
 
-def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> tuple[str, list]:
+def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
@@ -221,7 +229,9 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> t
         seen[k] = model
     if body_force is not None:
         use(type(body_force), "_body", [("accel", "body_accel")])
-    head = RATES_HEAD.replace("{WALL_A}", WALL_A_RATE if rate else "")
+    if xsph is not None:
+        use(type(xsph), "_xsph", [("term", "xsph_term")])
+    head = RATES_HEAD.replace("{WALL_A}", WALL_A_RATE if rate else "").replace("{XSPH}", XSPH if xsph is not None else "")
     if not rate:  # summation: walls have no rates, and no density rate is summed
         head = head.replace("if ka != 0 and evolves[ka] == 0:", "if ka != 0:")
     body = [head]
@@ -236,6 +246,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None) -> t
         if model.has_force:
             body.append(WALL_FORCE.format(k=k))
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
+    tail = tail.replace("{XSPH_STORE}", "                dvx[ia, 0] = xsx\n                dvx[ia, 1] = xsy\n" if xsph is not None else "")
     body.append(tail)
     source = "".join(body)
     sound = viscosity is not None and getattr(viscosity, "needs_sound_speed", False)

@@ -122,10 +122,11 @@ class SPHTable(Params):
     density: dict[str, Any] = Field(default_factory=lambda: {"name": "continuity"})
     eos: dict[str, Any] = Field(description='e.g. {name = "tait", c0 = 10.0}')
     viscosity: dict[str, Any] | None = Field(None, description='e.g. {name = "laminar"}; needed when a fluid has nu > 0')
+    velocity_correction: dict[str, Any] | None = Field(None, description='e.g. {name = "xsph", epsilon = 0.5}')
     h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
 
 
-SLOTS = ("kernel", "density", "eos", "viscosity")
+SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction")
 
 
 @dataclass
@@ -216,11 +217,16 @@ def validate_sph(sub: dict, core, registry, file: str):
     names = [f.name for f in fluids] + [w.name for _, w, _ in walls_cfg]
     for n in sorted({n for n in names if names.count(n) > 1}):
         problems.append(Problem(file, "fluid/wall name", n, "particle set names must be unique"))
-    if components.get("viscosity") is None and table is not None:
+    visc = components.get("viscosity")
+    if table is not None and (visc is None or not getattr(visc, "uses_nu", True)):
         for i, f in enumerate(fluids):
-            if f.nu > 0:
+            if f.nu > 0 and visc is None:
                 problems.append(Problem(file, f"fluid[{i}].nu", f.nu,
                                         'a viscous fluid needs a viscosity model: add [sph] viscosity = {name = "laminar"} (or set nu = 0)'))
+            elif f.nu > 0:
+                problems.append(Problem(file, f"fluid[{i}].nu", f.nu,
+                                        f"[sph] viscosity {visc.name!r} does not use the fluid's nu (it would be ignored); "
+                                        'use {name = "laminar"} for a physical viscosity, or set nu = 0'))
     spacings = sorted({f.fill.spacing for f in fluids})
     if len(spacings) > 1:
         problems.append(Problem(file, "fluid[*].fill.spacing", spacings,

@@ -34,6 +34,15 @@ def drift(x, v, kind, dt):
             x[i, 1] += dt * v[i, 1]
 
 
+@njit(parallel=True, cache=True)
+def drift_corrected(x, v, dv, kind, dt):
+    """A whole step of position with a velocity correction (XSPH): x += dt (v + dv)."""
+    for i in prange(x.shape[0]):
+        if kind[i] == 0:
+            x[i, 0] += dt * (v[i, 0] + dv[i, 0])
+            x[i, 1] += dt * (v[i, 1] + dv[i, 1])
+
+
 # codes returned by health(); the phase turns them into messages
 OK, NONFINITE_X, NONFINITE_V, NONFINITE_RHO, RHO_LOW, RHO_HIGH, TOO_FAST, LEFT_DOMAIN = range(8)
 
@@ -65,4 +74,4 @@ def health(x, v, rho, kind, evolves, mat, rho0, c0, lo, hi, per_x, per_y, rmin, 
     return OK, -1
 
 
-__all__ = ["kick", "drift", "health", "np"]
+__all__ = ["kick", "drift", "drift_corrected", "health", "np"]

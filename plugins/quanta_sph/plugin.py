@@ -9,13 +9,13 @@ from .eos import Linear, Tait
 from .forces import UniformBodyForce
 from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
 from .phase import SPHPhase
-from .viscosity import Artificial, Laminar
+from .viscosity import XSPH, Artificial, Laminar
 from .walls import MorrisWall, RepulsiveWall
 
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, Laminar, Artificial, MorrisWall, RepulsiveWall,
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, Laminar, Artificial, XSPH, MorrisWall, RepulsiveWall,
             UniformBodyForce, Periodic]
 
 

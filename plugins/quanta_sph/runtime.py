@@ -25,6 +25,7 @@ FIELDS = {
     "drho": FieldSpec("drho", (), np.float64, "density rate (kg/m^3/s)"),
     "p": FieldSpec("p", (), np.float64, "pressure (Pa)"),
     "cs": FieldSpec("cs", (), np.float64, "sound speed (m/s)"),
+    "dv_xsph": FieldSpec("dv_xsph", (2,), np.float64, "XSPH velocity correction (m/s)"),
     "id": FieldSpec("id", (), np.int64, "global particle id"),
     "set": FieldSpec("set", (), np.int32, "index of the particle set"),
     "mat": FieldSpec("mat", (), np.int32, "material (fluid) index for the EOS and viscosity"),
@@ -45,6 +46,8 @@ class SPHRuntime:
         core = scene.core
         comps = cfg.components
         self.kernel, self.density, self.eos, self.viscosity = (comps[s] for s in ("kernel", "density", "eos", "viscosity"))
+        self.xsph = comps.get("velocity_correction")
+        self.xsph_prm = self.xsph.prm() if self.xsph is not None else _EMPTY1
         dx = cfg.spacing
         self.h = cfg.table.h_over_dx * dx
         self.rc = self.kernel.support * self.h
@@ -98,6 +101,8 @@ class SPHRuntime:
         self.needs_sound_speed = bool(getattr(self.viscosity, "needs_sound_speed", False))
         if self.needs_sound_speed:
             st.add_field(FIELDS["cs"])
+        if self.xsph is not None:
+            st.add_field(FIELDS["dv_xsph"])
         if self.needs_geometry:
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
@@ -142,9 +147,10 @@ class SPHRuntime:
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs")]
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph")]
 
-        source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force)
+        source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
+                                self.xsph)
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -158,7 +164,10 @@ class SPHRuntime:
     def _predict(self, dt):
         st = self.store
         I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
-        I.drift(st["x"], st["v"], st["kind"], dt)
+        if self.xsph is not None:
+            I.drift_corrected(st["x"], st["v"], st["dv_xsph"], st["kind"], dt)
+        else:
+            I.drift(st["x"], st["v"], st["kind"], dt)
 
     def _wrap(self, dt):
         self.periodic.apply(self.store["x"], self.lo, self.length)
@@ -190,7 +199,8 @@ class SPHRuntime:
                        self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"],
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
-                       self.bf_prm, st["a"], st["drho"])
+                       self.bf_prm, self.xsph_prm, st["a"], st["drho"],
+                       st["dv_xsph"] if self.xsph is not None else _EMPTY2)
 
     def _correct(self, dt):
         st = self.store
@@ -206,7 +216,10 @@ class SPHRuntime:
         names = self.component_names()
         walls = [f"wall: {m.name}" for m in self.wall_models]
         rho_kick = "" if self.summation else ", rho += dt/2 drho"
-        out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}, x += dt v", self._predict)]
+        drift = "x += dt (v + dv_xsph)" if self.xsph is not None else "x += dt v"
+        out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"] +
+                     ([f"velocity_correction: {self.xsph.name}"] if self.xsph is not None else []),
+                     f"v += dt/2 a{rho_kick}, {drift}", self._predict)]
         if self.periodic is not None:
             axes = ", ".join(self.periodic.params.axes)
             out.append(Stage("sph", "boundaries", "periodic_wrap", ["boundary: periodic"],
@@ -239,6 +252,8 @@ class SPHRuntime:
             out.append(Skipped("sph", "viscosity term", "no [sph].viscosity named"))
         if self.body_force is None:
             out.append(Skipped("sph", "body force", "no [body_force], or its acceleration is zero"))
+        if self.xsph is None:
+            out.append(Skipped("sph", "velocity correction (XSPH)", "no [sph].velocity_correction named"))
         if not self.wall_models:
             out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
         if not self.needs_geometry:
@@ -260,6 +275,8 @@ class SPHRuntime:
         used = [("phase", "sph"), ("kernel", self.kernel.name), ("density", self.density.name), ("eos", self.eos.name)]
         if self.viscosity is not None:
             used.append(("viscosity", self.viscosity.name))
+        if self.xsph is not None:
+            used.append(("velocity_correction", self.xsph.name))
         used += [("wall", m.name) for m in self.wall_models]
         if self.body_force is not None:
             used.append(("body_force", self.body_force.name))

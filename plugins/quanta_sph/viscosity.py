@@ -66,8 +66,37 @@ class Artificial(Component):
     Params = ArtificialParams
     examples = [{}, {"alpha": 0.05, "beta": 0.0}]
     needs_sound_speed = True
+    uses_nu = False
     accel = staticmethod(artificial_accel)
 
     def prm(self) -> np.ndarray:
         p = self.params
         return np.array([p.alpha, p.beta, p.eta**2])
+
+
+# ---- XSPH velocity correction (Monaghan 1992) -----------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def xsph_term(m_b, rho_a, rho_b, w, prm):
+    """Weight of (v_b - v_a) in dv_a = eps sum_b m_b / rho_ab (v_b - v_a) W_ab."""
+    return prm[0] * m_b * w / (0.5 * (rho_a + rho_b))
+
+
+class XSPHParams(Params):
+    epsilon: float = Field(0.5, ge=0, le=1, description="XSPH coefficient (-); 0.5 in Monaghan (1992)")
+
+
+class XSPH(Component):
+    """XSPH (Monaghan 1992): particles move with v_a + eps sum_b m_b / rho_ab (v_b - v_a) W_ab;
+    the momentum equation keeps v_a. Fluid neighbours only."""
+
+    role = "velocity_correction"
+    name = "xsph"
+    summary = "XSPH velocity correction for the particle drift (Monaghan 1992)"
+    Params = XSPHParams
+    examples = [{}, {"epsilon": 0.1}]
+    term = staticmethod(xsph_term)
+
+    def prm(self) -> np.ndarray:
+        return np.array([self.params.epsilon])

@@ -18,6 +18,7 @@ SUITES = {
     "eos": eos,
     "density": density,
     "viscosity": viscosity,
+    "velocity_correction": SimpleNamespace(check_all=viscosity.check_velocity_correction),
     "wall": walls,
     "body_force": SimpleNamespace(check_all=misc.check_body_force),
     "boundary": SimpleNamespace(check_all=misc.check_boundary),

@@ -42,3 +42,18 @@ def check_all(visc, registry=None) -> None:
     check_momentum(visc, registry)
     check_rigid_translation(visc, registry)
     check_dissipative(visc, registry)
+
+
+def check_velocity_correction(corr, registry=None) -> None:
+    """A velocity correction: zero for a uniformly moving fluid; sum_a m_a dv_a = 0 (it
+    redistributes, never creates, momentum) on a stirred one."""
+    params = corr.params.model_dump()
+    data = sph.box_scene(400, velocity_correction={"name": corr.name, **params})
+    data["fluid"][0]["velocity"] = [0.2, -0.1]
+    sim, ph = sph.build(data, registry)
+    st = ph.store
+    assert np.abs(st["dv_xsph"]).max() < 1e-12, f"{corr.name}: correction of a uniformly moving fluid"
+    sph.stir(ph, seed=7, drho=0.0)
+    mdv = st["m"][:, None] * st["dv_xsph"]
+    assert np.abs(mdv).max() > 0, f"{corr.name}: no correction on a stirred fluid"
+    assert np.all(np.abs(mdv.sum(axis=0)) < 1e-12 * np.abs(mdv).sum()), f"{corr.name}: correction creates momentum"
