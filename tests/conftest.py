@@ -69,3 +69,18 @@ def quanta_env():
     env = dict(os.environ)
     env.setdefault("NUMBA_NUM_THREADS", "2")
     return env
+
+
+def load_example(name):
+    """The compare script of ``examples/<name>`` as a module (each under its own name)."""
+    import importlib.util
+    import sys
+
+    mod_name = f"example_{name}_compare"
+    if mod_name in sys.modules:
+        return sys.modules[mod_name]
+    spec = importlib.util.spec_from_file_location(mod_name, ROOT / "examples" / name / "compare.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[mod_name] = module
+    spec.loader.exec_module(module)
+    return module

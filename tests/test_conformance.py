@@ -65,10 +65,10 @@ def test_tait_reference_values():
 
     eos = Tait(Tait.Params(c0=10.0, gamma=7.0))
     prm = eos.material_params(1000.0)
-    assert eos.pressure(1000.0, prm) == 0.0
+    assert eos.pressure(1000.0, 0.0, prm) == 0.0
     B = 1000.0 * 100.0 / 7.0
-    assert np.isclose(eos.pressure(1010.0, prm), B * (1.01**7 - 1))
-    assert np.isclose(eos.pressure(1010.0, prm), Tait.pressure_ref(1010.0, prm))
+    assert np.isclose(eos.pressure(1010.0, 0.0, prm), B * (1.01**7 - 1))
+    assert np.isclose(eos.pressure(1010.0, 0.0, prm), Tait.pressure_ref(1010.0, prm))
 
 
 def test_linear_absolute_form_is_morris():
@@ -76,4 +76,4 @@ def test_linear_absolute_form_is_morris():
 
     eos = Linear(Linear.Params(c0=2.0, absolute=True))
     prm = eos.material_params(1000.0)
-    assert np.isclose(eos.pressure(1003.0, prm), 4.0 * 1003.0)
+    assert np.isclose(eos.pressure(1003.0, 0.0, prm), 4.0 * 1003.0)

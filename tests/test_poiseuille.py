@@ -3,7 +3,6 @@
 The default suite runs the example at half its resolution (10 x 20 particles) to
 steady state; ``pytest -m validation`` runs it at the default resolution and holds
 it to the issue's limits (<= 1 % transient, <= 0.5 % steady)."""
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,9 +10,10 @@ import pytest
 
 from quanta_sph.exact import poiseuille_startup, relative_l2
 
+from conftest import load_example
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "poiseuille"
-sys.path.insert(0, str(EXAMPLE))
-import compare  # noqa: E402
+compare = load_example("poiseuille")
 
 
 def test_exact_solution_reference_values():

@@ -134,6 +134,10 @@ def test_plan_lists_stages_and_what_was_left_out(channel_toml, write_scene):
         assert what in left, desc
     assert "wall_normal" not in sim.phases[0].store.arrays
     assert "periodic_wrap" not in desc.split("Left out:")[0]
+    # no energy equation: no e/de fields and no energy term in the cycle
+    assert "energy equation and e, de fields" in left
+    assert not {"e", "de", "divv", "cs", "dv_xsph"} & set(sim.phases[0].store.arrays)
+    assert "energy:" not in desc.split("Left out:")[0]
 
 
 def test_output_times_are_hit_exactly(channel_toml, write_scene, tmp_path):

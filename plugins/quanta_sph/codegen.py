@@ -24,21 +24,21 @@ from quanta.neighbors import neighbour_cell
 
 EOS_AND_LIMITS = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def pressure(rho, mat, eos_prm, p, cs):
+def pressure(rho, e, mat, eos_prm, p, cs):
     for i in prange(rho.shape[0]):
-        p[i] = eos_pressure(rho[i], eos_prm[mat[i]])
+        p[i] = eos_pressure(rho[i], {EI}, eos_prm[mat[i]])
 {CS}
 
 
 @njit(parallel=True, cache=True)
-def limits(v, a, rho, kind, mat, eos_prm):
+def limits(v, a, rho, e, kind, mat, eos_prm):
     vmax = 0.0
     cmax = 0.0
     amax = 0.0
     for i in prange(rho.shape[0]):
         if kind[i] == 0:
             vmax = max(vmax, v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
-            cmax = max(cmax, eos_sound_speed(rho[i], eos_prm[mat[i]]))
+            cmax = max(cmax, eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]]))
             amax = max(amax, a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1])
     return math.sqrt(vmax), cmax, math.sqrt(amax)
 '''
@@ -93,7 +93,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, acc, drho, dvx):
+          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, acc, drho, dvx, de, divv_out):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -116,6 +116,8 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
             drs = 0.0
             xsx = 0.0
             xsy = 0.0
+            des = 0.0
+            dvs = 0.0
             for dcy in range(-1, 2):
                 for dcx in range(-1, 2):
                     nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
@@ -139,7 +141,26 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
                             fp = -mb * (pra + p[ib] / (rhob * rhob)) * F
                             axs += fp * rx
                             ays += fp * ry
-{XSPH}'''
+{ENERGY_P}{XSPH}'''
+
+ENERGY_P = '''\
+                            des -= 0.5 * fp * (vx * rx + vy * ry)
+'''
+DIVV = '''\
+                            dvs += mb * (vx * rx + vy * ry) * F
+'''
+HEAT = '''\
+                            des += heat_term(mb, rhoa, rhob, e[ia], e[ib], p[ia], p[ib], {CA}, {CB}, divv_in[ia], divv_in[ib], r2, F, h, heat_prm)
+'''
+ENERGY_V = '''\
+                            des -= 0.5 * (vx * fvx + vy * fvy)
+'''
+ENERGY_STORE = '''\
+                de[ia] = des
+'''
+DIVV_STORE = '''\
+                divv_out[ia] = -dvs / rhoa
+'''
 
 XSPH = '''\
                             fx = xsph_term(mb, rhoa, rhob, kernel_W(r, h), xsph_prm)
@@ -151,7 +172,7 @@ FLUID_VISC = '''\
                             fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mu_mat[mat[ib]], {CA}, {CB}, rx, ry, r2, F, vx, vy, h, visc_prm)
                             axs += fvx
                             ays += fvy
-'''
+{ENERGY_V}'''
 
 WALL_HEAD = '''\
                         elif kb == {k}:
@@ -187,7 +208,7 @@ RATES_TAIL = '''\
 {BODY}
                 acc[ia, 0] = axs
                 acc[ia, 1] = ays
-{XSPH_STORE}            else:
+{XSPH_STORE}{ENERGY_STORE}            else:
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
             drho[ia] = drs
@@ -198,7 +219,8 @@ def _ref(cls) -> str:
     return f"{cls.__module__}:{cls.__qualname__}"
 
 
-def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None) -> tuple[str, list]:
+def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
+             heat=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
@@ -231,12 +253,16 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         use(type(body_force), "_body", [("accel", "body_accel")])
     if xsph is not None:
         use(type(xsph), "_xsph", [("term", "xsph_term")])
+    if heat is not None:
+        use(type(heat), "_heat", [("term", "heat_term")])
+    energy_p = (ENERGY_P if energy is not None else "") + (DIVV + HEAT if heat is not None else "")
     head = RATES_HEAD.replace("{WALL_A}", WALL_A_RATE if rate else "").replace("{XSPH}", XSPH if xsph is not None else "")
+    head = head.replace("{ENERGY_P}", energy_p)
     if not rate:  # summation: walls have no rates, and no density rate is summed
         head = head.replace("if ka != 0 and evolves[ka] == 0:", "if ka != 0:")
     body = [head]
     if viscosity is not None:
-        body.append(FLUID_VISC)
+        body.append(FLUID_VISC.replace("{ENERGY_V}", ENERGY_V if energy is not None else ""))
     for k, model in seen.items():
         body.append(WALL_HEAD.format(k=k))
         body.append(WALL_PRESSURE if model.in_pressure else WALL_NO_PRESSURE)
@@ -246,14 +272,16 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         if model.has_force:
             body.append(WALL_FORCE.format(k=k))
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
+    tail = tail.replace("{ENERGY_STORE}", (ENERGY_STORE if energy is not None else "") + (DIVV_STORE if heat is not None else ""))
     tail = tail.replace("{XSPH_STORE}", "                dvx[ia, 0] = xsx\n                dvx[ia, 1] = xsy\n" if xsph is not None else "")
     body.append(tail)
     source = "".join(body)
-    sound = viscosity is not None and getattr(viscosity, "needs_sound_speed", False)
+    sound = any(getattr(c, "needs_sound_speed", False) for c in (viscosity, heat) if c is not None)
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
     if not rate:
         source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
         source = DENSITY_SUM + source
-    eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], eos_prm[mat[i]])\n" if sound else "")
+    eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
+    eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
     source = HEADER.format(imports="\n".join(imports)) + eos_src + source
     return source, deps

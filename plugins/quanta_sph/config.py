@@ -54,8 +54,10 @@ class FluidConfig(Params):
         [0.0, 0.0], description="initial velocity (m/s): numbers or expressions of x and y")
     pressure: float | str | None = Field(None, description="initial pressure (Pa), number or expression; sets rho through the EOS")
     density: float | str | None = Field(None, description="initial density (kg/m^3), number or expression; default rho0")
+    energy: float | str | None = Field(None, description="initial specific internal energy (J/kg), number or expression "
+                                                         "(an EOS of e only; default from pressure, else the EOS's e0)")
 
-    @field_validator("velocity", "pressure", "density")
+    @field_validator("velocity", "pressure", "density", "energy")
     @classmethod
     def _expressions(cls, value):
         from quanta.expressions import ExpressionError, check
@@ -70,8 +72,9 @@ class FluidConfig(Params):
 
     @model_validator(mode="after")
     def _one_initial_state(self):
-        if self.pressure is not None and self.density is not None:
-            raise ValueError("give at most one of pressure or density")
+        if sum(v is not None for v in (self.pressure, self.density, self.energy)) > 2 or \
+                (self.pressure is not None and self.energy is not None):
+            raise ValueError("give pressure, or density, or density with energy, or density with pressure")
         return self
 
 
@@ -123,10 +126,12 @@ class SPHTable(Params):
     eos: dict[str, Any] = Field(description='e.g. {name = "tait", c0 = 10.0}')
     viscosity: dict[str, Any] | None = Field(None, description='e.g. {name = "laminar"}; needed when a fluid has nu > 0')
     velocity_correction: dict[str, Any] | None = Field(None, description='e.g. {name = "xsph", epsilon = 0.5}')
+    energy: dict[str, Any] | None = Field(None, description='{name = "energy_equation"}; needed by an EOS of e (ideal_gas)')
+    heat: dict[str, Any] | None = Field(None, description='artificial heat, e.g. {name = "monaghan1992"}; needs the energy equation')
     h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
 
 
-SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction")
+SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction", "energy", "heat")
 
 
 @dataclass
@@ -148,6 +153,7 @@ class SPHConfig:
     walls: list[WallSet] = field(default_factory=list)
     fluid_v: list[np.ndarray] = field(default_factory=list)     # initial velocities (n, 2)
     fluid_rho: list[np.ndarray] = field(default_factory=list)   # initial densities (n,)
+    fluid_e: list[np.ndarray] = field(default_factory=list)     # initial specific internal energies (n,)
 
     @property
     def spacing(self) -> float:
@@ -227,6 +233,13 @@ def validate_sph(sub: dict, core, registry, file: str):
                 problems.append(Problem(file, f"fluid[{i}].nu", f.nu,
                                         f"[sph] viscosity {visc.name!r} does not use the fluid's nu (it would be ignored); "
                                         'use {name = "laminar"} for a physical viscosity, or set nu = 0'))
+    eos = components.get("eos")
+    if table is not None and eos is not None and eos.needs_energy and components.get("energy") is None:
+        problems.append(Problem(file, "sph.eos.name", eos.name,
+                                f"EOS {eos.name!r} depends on the internal energy: add [sph] energy = {{name = \"energy_equation\"}}"))
+    if table is not None and components.get("heat") is not None and components.get("energy") is None:
+        problems.append(Problem(file, "sph.heat.name", components["heat"].name,
+                                "artificial heat acts on the internal energy: add [sph] energy = {name = \"energy_equation\"}"))
     spacings = sorted({f.fill.spacing for f in fluids})
     if len(spacings) > 1:
         problems.append(Problem(file, "fluid[*].fill.spacing", spacings,
@@ -323,7 +336,7 @@ def validate_sph(sub: dict, core, registry, file: str):
     from quanta.expressions import ExpressionError, evaluate
 
     eos = components.get("eos")
-    fluid_v, fluid_rho = [], []
+    fluid_v, fluid_rho, fluid_e = [], [], []
     for i, (f, xs) in enumerate(zip(fluids, fluid_x)):
         X, Y = xs[:, 0], xs[:, 1]
         try:
@@ -332,15 +345,34 @@ def validate_sph(sub: dict, core, registry, file: str):
             problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity), str(exc)))
             continue
         rho = np.full(len(xs), f.rho0)
+        energy = np.zeros(len(xs))
+        key = "pressure"
         try:
-            if f.density is not None:
-                rho = evaluate(f.density, X, Y)
-            elif f.pressure is not None and eos is not None:
-                prm = eos.material_params(f.rho0)
-                rho = np.array([eos.density(p, prm) for p in evaluate(f.pressure, X, Y)])
+            prm = eos.material_params(f.rho0) if eos is not None else None
+            if eos is not None and eos.needs_energy:
+                key = "density"
+                if f.density is not None:
+                    rho = evaluate(f.density, X, Y)
+                key = "energy"
+                if f.energy is not None:
+                    energy = evaluate(f.energy, X, Y)
+                elif f.pressure is not None:
+                    key = "pressure"
+                    energy = eos.energy(rho, evaluate(f.pressure, X, Y), prm)
+                else:
+                    energy[:] = eos.reference_energy(f.rho0)
+            else:
+                if f.energy is not None:
+                    key = "energy"
+                    energy = evaluate(f.energy, X, Y)
+                if f.density is not None:
+                    key = "density"
+                    rho = evaluate(f.density, X, Y)
+                elif f.pressure is not None and eos is not None:
+                    key = "pressure"
+                    rho = np.array([eos.density(p, 0.0, prm) for p in evaluate(f.pressure, X, Y)])
         except ExpressionError as exc:
-            problems.append(Problem(file, f"fluid[{i}].{'density' if f.density is not None else 'pressure'}",
-                                    f.density if f.density is not None else f.pressure, str(exc)))
+            problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key), str(exc)))
             continue
         if eos is not None and core is not None:
             speed = float(np.hypot(v[:, 0], v[:, 1]).max(initial=0.0))
@@ -356,9 +388,13 @@ def validate_sph(sub: dict, core, registry, file: str):
                                     f.density if f.density is not None else f.pressure,
                                     f"initial rho / rho0 spans {np.nanmin(ratio):.4g}..{np.nanmax(ratio):.4g}, outside "
                                     f"the [limits] density ratios {core.limits.min_density_ratio:g}..{core.limits.max_density_ratio:g}"))
+        if eos is not None and eos.needs_energy and not np.all(energy > 0):
+            problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key),
+                                    "the initial internal energy must be positive everywhere"))
         fluid_v.append(v)
         fluid_rho.append(rho)
+        fluid_e.append(energy)
 
     if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
         return None, problems
-    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho), problems
+    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e), problems

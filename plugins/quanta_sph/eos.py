@@ -1,12 +1,18 @@
-"""Equations of state for weakly compressible SPH.
+"""Equations of state.
 
-An EOS component turns its parameters and a fluid's reference density into a
-float64 parameter row (``material_params(rho0)``), used by three ``@njit`` scalar
-functions: ``pressure(rho, prm)``, ``sound_speed(rho, prm)`` and the inverse
-``density(p, prm)``.  ``prm[0]`` is always rho0 and ``prm[1]`` the reference sound
-speed c0.  NumPy reference versions (``*_ref``) are the test oracle.
+An EOS component turns its parameters and a fluid's reference density into a float64
+parameter row (``material_params(rho0)``), used by three ``@njit`` scalar functions of the
+density rho (kg/m^3) and the specific internal energy e (J/kg):
+``pressure(rho, e, prm)``, ``sound_speed(rho, e, prm)`` (the isentropic c) and the inverse at
+fixed e, ``density(p, e, prm)``.  ``prm[0]`` is always rho0 and ``prm[1]`` the reference sound
+speed c0.  A barotropic EOS ignores e; one with ``needs_energy = True`` needs the energy
+equation and provides ``energy(rho, p, prm)`` (NumPy) to set the initial state from a pressure.
+NumPy reference versions (``*_ref``) are the test oracle.
 """
 from __future__ import annotations
+
+import math
+from typing import ClassVar
 
 import numpy as np
 from numba import njit
@@ -17,6 +23,7 @@ from quanta.component import Component, Params
 
 class EOS(Component):
     role = "eos"
+    needs_energy: ClassVar[bool] = False
 
     def material_params(self, rho0: float) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -24,23 +31,27 @@ class EOS(Component):
     def c0(self, rho0: float) -> float:
         return float(self.material_params(rho0)[1])
 
+    def reference_energy(self, rho0: float) -> float:
+        """The specific internal energy of the reference state (J/kg); 0 for a barotropic EOS."""
+        return 0.0
+
 
 # ---- Tait (Monaghan 1994) -------------------------------------------------------------
 # prm = [rho0, c0, gamma, B, p_b],  B = rho0 c0^2 / gamma
 
 
 @njit(cache=True, fastmath=True)
-def tait_pressure(rho, prm):
+def tait_pressure(rho, e, prm):
     return prm[3] * ((rho / prm[0]) ** prm[2] - 1.0) + prm[4]
 
 
 @njit(cache=True, fastmath=True)
-def tait_sound_speed(rho, prm):
+def tait_sound_speed(rho, e, prm):
     return prm[1] * (rho / prm[0]) ** (0.5 * (prm[2] - 1.0))
 
 
 @njit(cache=True, fastmath=True)
-def tait_density(p, prm):
+def tait_density(p, e, prm):
     return prm[0] * ((p - prm[4]) / prm[3] + 1.0) ** (1.0 / prm[2])
 
 
@@ -75,17 +86,17 @@ class Tait(EOS):
 
 
 @njit(cache=True, fastmath=True)
-def linear_pressure(rho, prm):
+def linear_pressure(rho, e, prm):
     return prm[1] * prm[1] * (rho - prm[0]) + prm[2]
 
 
 @njit(cache=True, fastmath=True)
-def linear_sound_speed(rho, prm):
+def linear_sound_speed(rho, e, prm):
     return prm[1]
 
 
 @njit(cache=True, fastmath=True)
-def linear_density(p, prm):
+def linear_density(p, e, prm):
     return prm[0] + (p - prm[2]) / (prm[1] * prm[1])
 
 
@@ -114,3 +125,52 @@ class Linear(EOS):
     @staticmethod
     def pressure_ref(rho, prm):
         return prm[1] ** 2 * (np.asarray(rho) - prm[0]) + prm[2]
+
+
+# ---- ideal gas ------------------------------------------------------------------------
+# prm = [rho0, c0, gamma, e0]
+
+
+@njit(cache=True, fastmath=True)
+def ideal_pressure(rho, e, prm):
+    return (prm[2] - 1.0) * rho * e
+
+
+@njit(cache=True, fastmath=True)
+def ideal_sound_speed(rho, e, prm):
+    return math.sqrt(prm[2] * (prm[2] - 1.0) * max(e, 0.0))
+
+
+@njit(cache=True, fastmath=True)
+def ideal_density(p, e, prm):
+    return p / ((prm[2] - 1.0) * e)
+
+
+class IdealGasParams(Params):
+    gamma: float = Field(1.4, gt=1, description="ratio of specific heats (-)")
+    e0: float = Field(gt=0, description="reference specific internal energy (J/kg): sets c0 = sqrt(gamma (gamma-1) e0), "
+                                        "the speed scale of the [limits] Mach check")
+
+
+class IdealGas(EOS):
+    """p = (gamma - 1) rho e; c = sqrt(gamma (gamma - 1) e). Needs the energy equation."""
+
+    name = "ideal_gas"
+    summary = "ideal gas p = (gamma - 1) rho e (needs the energy equation)"
+    Params = IdealGasParams
+    examples = [{"e0": 2.5}, {"gamma": 5.0 / 3.0, "e0": 2.0e5}]
+    needs_energy = True
+    pressure = staticmethod(ideal_pressure)
+    sound_speed = staticmethod(ideal_sound_speed)
+    density = staticmethod(ideal_density)
+
+    def material_params(self, rho0):
+        p = self.params
+        return np.array([rho0, math.sqrt(p.gamma * (p.gamma - 1.0) * p.e0), p.gamma, p.e0])
+
+    def reference_energy(self, rho0):
+        return self.params.e0
+
+    @staticmethod
+    def energy(rho, p, prm):
+        return np.asarray(p) / ((prm[2] - 1.0) * np.asarray(rho))

@@ -33,3 +33,97 @@ def relative_l2(u, u_ref) -> float:
     u = np.asarray(u, float)
     u_ref = np.asarray(u_ref, float)
     return float(np.sqrt(np.sum((u - u_ref) ** 2) / np.sum(u_ref**2)))
+
+
+def riemann_exact(left, right, gamma: float, x, t: float, x0: float = 0.0, tol: float = 1e-12):
+    """Exact solution of the Riemann problem for the Euler equations of an ideal gas.
+
+    Toro, *Riemann Solvers and Numerical Methods for Fluid Dynamics*, chapter 4: Newton
+    iteration for the star pressure, then sampling of the wave pattern at x/t.
+
+    Args:
+        left, right: (rho, u, p) either side of the diaphragm at ``x0``.
+        gamma: ratio of specific heats.
+        x: positions (m) where the solution is wanted; t: time (s) after the diaphragm burst.
+
+    Returns:
+        (rho, u, p) arrays shaped like ``x``, and the star state ``(p_star, u_star)``.
+    """
+    rl, ul, pl = map(float, left)
+    rr, ur, pr = map(float, right)
+    g = gamma
+    cl, cr = np.sqrt(g * pl / rl), np.sqrt(g * pr / rr)
+    if 2 * (cl + cr) / (g - 1) <= ur - ul:
+        raise ValueError("the initial data generate a vacuum")
+
+    def f(p, rk, pk, ck):
+        if p > pk:  # shock
+            A, B = 2 / ((g + 1) * rk), (g - 1) / (g + 1) * pk
+            s = np.sqrt(A / (p + B))
+            return (p - pk) * s, s * (1 - 0.5 * (p - pk) / (p + B))
+        r = (p / pk) ** ((g - 1) / (2 * g))  # rarefaction
+        return 2 * ck / (g - 1) * (r - 1), 1 / (rk * ck) * (p / pk) ** (-(g + 1) / (2 * g))
+
+    # two-rarefaction guess, then Newton
+    p = ((cl + cr - 0.5 * (g - 1) * (ur - ul)) / (cl / pl ** ((g - 1) / (2 * g)) + cr / pr ** ((g - 1) / (2 * g)))) ** (
+        2 * g / (g - 1))
+    p = max(p, tol)
+    for _ in range(100):
+        fl, dl = f(p, rl, pl, cl)
+        fr, dr = f(p, rr, pr, cr)
+        p_new = max(p - (fl + fr + ur - ul) / (dl + dr), tol)
+        if abs(p_new - p) / (0.5 * (p_new + p)) < tol:
+            p = p_new
+            break
+        p = p_new
+    fl, _ = f(p, rl, pl, cl)
+    fr, _ = f(p, rr, pr, cr)
+    u = 0.5 * (ul + ur) + 0.5 * (fr - fl)
+
+    x = np.asarray(x, dtype=float)
+    s = (x - x0) / t
+    rho = np.empty_like(s)
+    vel = np.empty_like(s)
+    prs = np.empty_like(s)
+    gm = (g - 1) / (g + 1)
+    for i, si in enumerate(s.ravel()):
+        if si <= u:  # left of the contact
+            if p > pl:  # left shock
+                sl = ul - cl * np.sqrt((g + 1) / (2 * g) * p / pl + (g - 1) / (2 * g))
+                if si <= sl:
+                    w = (rl, ul, pl)
+                else:
+                    w = (rl * (p / pl + gm) / (gm * p / pl + 1), u, p)
+            else:  # left rarefaction
+                shl = ul - cl
+                cs = cl * (p / pl) ** ((g - 1) / (2 * g))
+                stl = u - cs
+                if si <= shl:
+                    w = (rl, ul, pl)
+                elif si >= stl:
+                    w = (rl * (p / pl) ** (1 / g), u, p)
+                else:
+                    c = 2 / (g + 1) * (cl + (g - 1) / 2 * (ul - si))
+                    uu = 2 / (g + 1) * (cl + (g - 1) / 2 * ul + si)
+                    w = (rl * (c / cl) ** (2 / (g - 1)), uu, pl * (c / cl) ** (2 * g / (g - 1)))
+        else:  # right of the contact
+            if p > pr:  # right shock
+                sr = ur + cr * np.sqrt((g + 1) / (2 * g) * p / pr + (g - 1) / (2 * g))
+                if si >= sr:
+                    w = (rr, ur, pr)
+                else:
+                    w = (rr * (p / pr + gm) / (gm * p / pr + 1), u, p)
+            else:  # right rarefaction
+                shr = ur + cr
+                cs = cr * (p / pr) ** ((g - 1) / (2 * g))
+                str_ = u + cs
+                if si >= shr:
+                    w = (rr, ur, pr)
+                elif si <= str_:
+                    w = (rr * (p / pr) ** (1 / g), u, p)
+                else:
+                    c = 2 / (g + 1) * (cr - (g - 1) / 2 * (ur - si))
+                    uu = 2 / (g + 1) * (-cr + (g - 1) / 2 * ur + si)
+                    w = (rr * (c / cr) ** (2 / (g - 1)), uu, pr * (c / cr) ** (2 * g / (g - 1)))
+        rho.flat[i], vel.flat[i], prs.flat[i] = w
+    return (rho, vel, prs), (p, u)

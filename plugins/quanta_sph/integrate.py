@@ -26,6 +26,15 @@ def kick(v, rho, a, drho, kind, evolves, dt):
 
 
 @njit(parallel=True, cache=True)
+def kick_energy(e, de, kind, dt):
+    """Half a step of specific internal energy (fluid particles)."""
+    h = 0.5 * dt
+    for i in prange(e.shape[0]):
+        if kind[i] == 0:
+            e[i] += h * de[i]
+
+
+@njit(parallel=True, cache=True)
 def drift(x, v, kind, dt):
     """A whole step of position (fluid particles only)."""
     for i in prange(x.shape[0]):
@@ -74,4 +83,4 @@ def health(x, v, rho, kind, evolves, mat, rho0, c0, lo, hi, per_x, per_y, rmin, 
     return OK, -1
 
 
-__all__ = ["kick", "drift", "drift_corrected", "health", "np"]
+__all__ = ["kick", "kick_energy", "drift", "drift_corrected", "health", "np"]

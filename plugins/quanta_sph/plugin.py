@@ -5,7 +5,8 @@ from quanta import hookimpl
 
 from .boundaries import Periodic
 from .density import Continuity, Summation
-from .eos import Linear, Tait
+from .energy import EnergyEquation, Monaghan1992Heat, Price2008Heat
+from .eos import IdealGas, Linear, Tait
 from .forces import UniformBodyForce
 from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
 from .phase import SPHPhase
@@ -15,8 +16,8 @@ from .walls import MorrisWall, RepulsiveWall
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, Laminar, Artificial, XSPH, MorrisWall, RepulsiveWall,
-            UniformBodyForce, Periodic]
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, MorrisWall, RepulsiveWall,
+            UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat]
 
 
 @hookimpl

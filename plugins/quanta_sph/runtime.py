@@ -26,6 +26,9 @@ FIELDS = {
     "p": FieldSpec("p", (), np.float64, "pressure (Pa)"),
     "cs": FieldSpec("cs", (), np.float64, "sound speed (m/s)"),
     "dv_xsph": FieldSpec("dv_xsph", (2,), np.float64, "XSPH velocity correction (m/s)"),
+    "e": FieldSpec("e", (), np.float64, "specific internal energy (J/kg)"),
+    "de": FieldSpec("de", (), np.float64, "rate of specific internal energy (W/kg)"),
+    "divv": FieldSpec("divv", (), np.float64, "velocity divergence of the last rate evaluation (1/s)"),
     "id": FieldSpec("id", (), np.int64, "global particle id"),
     "set": FieldSpec("set", (), np.int32, "index of the particle set"),
     "mat": FieldSpec("mat", (), np.int32, "material (fluid) index for the EOS and viscosity"),
@@ -47,6 +50,9 @@ class SPHRuntime:
         comps = cfg.components
         self.kernel, self.density, self.eos, self.viscosity = (comps[s] for s in ("kernel", "density", "eos", "viscosity"))
         self.xsph = comps.get("velocity_correction")
+        self.energy = comps.get("energy")
+        self.heat = comps.get("heat")
+        self.heat_prm = self.heat.prm() if self.heat is not None else _EMPTY1
         self.xsph_prm = self.xsph.prm() if self.xsph is not None else _EMPTY1
         dx = cfg.spacing
         self.h = cfg.table.h_over_dx * dx
@@ -98,11 +104,17 @@ class SPHRuntime:
         st = self.store = ParticleStore(n)
         for name in ("x", "v", "a", "m", "rho", "drho", "p", "id", "set", "mat", "kind"):
             st.add_field(FIELDS[name])
-        self.needs_sound_speed = bool(getattr(self.viscosity, "needs_sound_speed", False))
+        self.needs_sound_speed = any(getattr(c, "needs_sound_speed", False) for c in (self.viscosity, self.heat))
         if self.needs_sound_speed:
             st.add_field(FIELDS["cs"])
         if self.xsph is not None:
             st.add_field(FIELDS["dv_xsph"])
+        if self.energy is not None:
+            st.add_field(FIELDS["e"])
+            st.add_field(FIELDS["de"])
+        if self.heat is not None:
+            st.add_field(FIELDS["divv"])
+            self._divv_out = np.zeros(n)
         if self.needs_geometry:
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
@@ -115,10 +127,13 @@ class SPHRuntime:
             st["v"][sl] = cfg.fluid_v[fi]
             st["m"][sl] = cfg.fluid_rho[fi] * f.fill.spacing**2  # the lattice's own density
             st["rho"][sl] = cfg.fluid_rho[fi]
+            if self.energy is not None:
+                st["e"][sl] = cfg.fluid_e[fi]
             st["mat"][sl] = fi
             st["kind"][sl] = 0
             st["set"][sl] = set_index
-            st.sets.append(SetInfo(f.name, set_index, "fluid", ("x", "v", "rho", "p", "m", "id")))
+            st.sets.append(SetInfo(f.name, set_index, "fluid", ("x", "v", "rho", "p", "m", "id")
+                                   + (("e",) if self.energy is not None else ())))
             self.set_prm_rows.append(np.zeros(1))
             set_index += 1
             i0 += len(xs)
@@ -133,6 +148,8 @@ class SPHRuntime:
             st["mat"][sl] = ws.fluid_index
             st["kind"][sl] = kind_of[type(ws.model)]
             st["set"][sl] = set_index
+            if self.energy is not None:
+                st["e"][sl] = self.eos.reference_energy(fl.rho0)
             if self.needs_geometry:
                 st["wall_normal"][sl] = ws.normal
                 st["wall_depth"][sl] = ws.depth
@@ -147,10 +164,10 @@ class SPHRuntime:
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph")]
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de")]
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
-                                self.xsph)
+                                self.xsph, self.energy, self.heat)
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -164,6 +181,8 @@ class SPHRuntime:
     def _predict(self, dt):
         st = self.store
         I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
+        if self.energy is not None:
+            I.kick_energy(st["e"], st["de"], st["kind"], dt)
         if self.xsph is not None:
             I.drift_corrected(st["x"], st["v"], st["dv_xsph"], st["kind"], dt)
         else:
@@ -188,7 +207,8 @@ class SPHRuntime:
 
     def _pressure(self, dt=0.0):
         st = self.store
-        self.mod.pressure(st["rho"], st["mat"], self.eos_prm, st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1)
+        self.mod.pressure(st["rho"], st["e"] if self.energy is not None else _EMPTY1, st["mat"], self.eos_prm, st["p"],
+                          st["cs"] if self.needs_sound_speed else _EMPTY1)
 
     def _rates(self, dt=0.0):
         st = self.store
@@ -199,12 +219,19 @@ class SPHRuntime:
                        self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"],
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
-                       self.bf_prm, self.xsph_prm, st["a"], st["drho"],
-                       st["dv_xsph"] if self.xsph is not None else _EMPTY2)
+                       self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
+                       st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, st["a"], st["drho"],
+                       st["dv_xsph"] if self.xsph is not None else _EMPTY2,
+                       st["de"] if self.energy is not None else _EMPTY1,
+                       self._divv_out if self.heat is not None else _EMPTY1)
+        if self.heat is not None:  # the divergence just computed is read at the next evaluation
+            st.arrays["divv"], self._divv_out = self._divv_out, st.arrays["divv"]
 
     def _correct(self, dt):
         st = self.store
         I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
+        if self.energy is not None:
+            I.kick_energy(st["e"], st["de"], st["kind"], dt)
 
     def step(self, dt):
         """One whole step (what the plan's stages do in order); used by benchmarks."""
@@ -215,7 +242,7 @@ class SPHRuntime:
     def stages(self) -> list[Stage]:
         names = self.component_names()
         walls = [f"wall: {m.name}" for m in self.wall_models]
-        rho_kick = "" if self.summation else ", rho += dt/2 drho"
+        rho_kick = ("" if self.summation else ", rho += dt/2 drho") + (", e += dt/2 de" if self.energy is not None else "")
         drift = "x += dt (v + dv_xsph)" if self.xsph is not None else "x += dt v"
         out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"] +
                      ([f"velocity_correction: {self.xsph.name}"] if self.xsph is not None else []),
@@ -233,7 +260,12 @@ class SPHRuntime:
                              f"{norm}summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
                              self._density_sum))
         out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
-        terms = ([] if self.summation else [names["density"]]) + ["pressure gradient"] + ([names["viscosity"]] if self.viscosity else []) + walls
+        terms = ([] if self.summation else [names["density"]]) + ["pressure gradient"]
+        terms += ([names["viscosity"]] if self.viscosity else []) + walls
+        if self.energy is not None:
+            terms.append(f"energy: {self.energy.name}")
+        if self.heat is not None:
+            terms.append(f"heat: {self.heat.name}")
         if self.body_force is not None:
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
@@ -254,6 +286,10 @@ class SPHRuntime:
             out.append(Skipped("sph", "body force", "no [body_force], or its acceleration is zero"))
         if self.xsph is None:
             out.append(Skipped("sph", "velocity correction (XSPH)", "no [sph].velocity_correction named"))
+        if self.energy is None:
+            out.append(Skipped("sph", "energy equation and e, de fields", "no [sph].energy named (the EOS does not depend on e)"))
+        if self.heat is None:
+            out.append(Skipped("sph", "artificial heat", "no [sph].heat named"))
         if not self.wall_models:
             out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
         if not self.needs_geometry:
@@ -277,6 +313,10 @@ class SPHRuntime:
             used.append(("viscosity", self.viscosity.name))
         if self.xsph is not None:
             used.append(("velocity_correction", self.xsph.name))
+        if self.energy is not None:
+            used.append(("energy", self.energy.name))
+        if self.heat is not None:
+            used.append(("heat", self.heat.name))
         used += [("wall", m.name) for m in self.wall_models]
         if self.body_force is not None:
             used.append(("body_force", self.body_force.name))
@@ -298,7 +338,8 @@ class SPHRuntime:
         if ts.fixed is not None:
             return ts.fixed
         st = self.store
-        vmax, cmax, amax = self.mod.limits(st["v"], st["a"], st["rho"], st["kind"], st["mat"], self.eos_prm)
+        vmax, cmax, amax = self.mod.limits(st["v"], st["a"], st["rho"], st["e"] if self.energy is not None else _EMPTY1,
+                                           st["kind"], st["mat"], self.eos_prm)
         h = self.h
         dt = ts.cfl * h / (cmax + vmax)
         numax = float(self.nu.max())

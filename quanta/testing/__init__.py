@@ -10,7 +10,7 @@ a plugin author runs them on theirs (see ``docs/plugin-authors.md``)::
 """
 from types import SimpleNamespace
 
-from . import density, eos, kernels, misc, viscosity, walls
+from . import density, energy, eos, kernels, misc, viscosity, walls
 
 #: every role and the suite that checks its components: ``SUITES[role].check_all(component)``
 SUITES = {
@@ -20,9 +20,11 @@ SUITES = {
     "viscosity": viscosity,
     "velocity_correction": SimpleNamespace(check_all=viscosity.check_velocity_correction),
     "wall": walls,
+    "energy": SimpleNamespace(check_all=energy.check_energy_conserved),
+    "heat": SimpleNamespace(check_all=energy.check_heat),
     "body_force": SimpleNamespace(check_all=misc.check_body_force),
     "boundary": SimpleNamespace(check_all=misc.check_boundary),
     "phase": SimpleNamespace(check_all=misc.check_phase),
 }
 
-__all__ = ["SUITES", "kernels", "eos", "density", "viscosity", "walls", "misc"]
+__all__ = ["SUITES", "kernels", "eos", "density", "energy", "viscosity", "walls", "misc"]

@@ -6,9 +6,15 @@ import numpy as np
 from . import sph
 
 
+def _scene(visc) -> dict:
+    data = sph.box_scene(400, viscosity={"name": visc.name, **visc.params.model_dump()})
+    if not getattr(visc, "uses_nu", True):  # e.g. artificial viscosity: the fluid's own nu would be ignored
+        data["fluid"][0]["nu"] = 0.0
+    return data
+
+
 def _box(visc, registry):
-    params = visc.params.model_dump()
-    return sph.build(sph.box_scene(400, viscosity={"name": visc.name, **params}), registry)
+    return sph.build(_scene(visc), registry)
 
 
 def check_momentum(visc, registry=None) -> None:
@@ -22,8 +28,7 @@ def check_momentum(visc, registry=None) -> None:
 
 def check_rigid_translation(visc, registry=None) -> None:
     """A uniformly moving lattice feels no viscous force."""
-    params = visc.params.model_dump()
-    data = sph.box_scene(400, viscosity={"name": visc.name, **params})
+    data = _scene(visc)
     data["fluid"][0]["velocity"] = [0.2, 0.1]
     sim, ph = sph.build(data, registry)
     assert np.abs(ph.store["a"]).max() < 1e-10, f"{visc.name}: force on a rigidly translating fluid"
