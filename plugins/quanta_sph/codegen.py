@@ -280,6 +280,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
     if not rate:
         source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
+    if not rate or getattr(density.params, "shepard_every", 0):
         source = DENSITY_SUM + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")

@@ -127,3 +127,27 @@ def riemann_exact(left, right, gamma: float, x, t: float, x0: float = 0.0, tol: 
                     w = (rr * (c / cr) ** (2 / (g - 1)), uu, pr * (c / cr) ** (2 * g / (g - 1)))
         rho.flat[i], vel.flat[i], prs.flat[i] = w
     return (rho, vel, prs), (p, u)
+
+
+def sph_interpolate(x, values, m, rho, points, h, kernel=None):
+    """Shepard-normalised kernel interpolation of particle ``values`` at ``points``.
+
+    x: (n, 2) positions; values: (n,) or (n, k); m, rho: (n,); points: (q, 2); h: smoothing
+    length (m).  ``kernel`` defaults to the cubic spline.  Returns (q,) or (q, k).
+    """
+    from scipy.spatial import cKDTree
+
+    if kernel is None:
+        from .kernels import CubicSpline as kernel
+    tree = cKDTree(x)
+    vol = m / rho
+    vals = np.asarray(values, float)
+    out = np.zeros((len(points),) + vals.shape[1:])
+    for i, nb in enumerate(tree.query_ball_point(points, kernel.support * h)):
+        nb = np.asarray(nb, dtype=int)
+        if nb.size == 0:
+            out[i] = np.nan
+            continue
+        w = vol[nb] * kernel.W_ref(np.linalg.norm(x[nb] - points[i], axis=1), h)
+        out[i] = np.tensordot(w, vals[nb], axes=(0, 0)) / w.sum()
+    return out

@@ -94,6 +94,8 @@ class SPHRuntime:
             self.evolves[k] = 1 if model.in_pressure else 0
         self.needs_geometry = any(m.needs_geometry for m in self.wall_models)
         self.summation = self.density.kind == "sum"
+        self.shepard_every = int(getattr(self.density.params, "shepard_every", 0) or 0)
+        self._filter_count = 0
         # which kinds integrate rho from a rate: all that take part, unless density is a summation
         self.rho_integrated = np.zeros_like(self.evolves) if self.summation else self.evolves
 
@@ -196,14 +198,19 @@ class SPHRuntime:
         order = self.grid.bin(st["x"])
         st.permute(order, self.permuted)
 
-    def _density_sum(self, dt=0.0):
+    def _density_sum(self, dt=0.0, shepard=False):
         st = self.store
         g = self.grid
         out = self._rho_spare if self._rho_spare is not None and len(self._rho_spare) == st.n else np.empty(st.n)
         self.mod.density_sum(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
                              self.rc * self.rc, self.h, st["x"], st["rho"], st["m"], st["kind"], self.evolves,
-                             self.density.params.shepard, out)
+                             shepard, out)
         self._rho_spare, st.arrays["rho"] = st.arrays["rho"], out
+
+    def _shepard_filter(self, dt=0.0):
+        self._filter_count += 1
+        if self._filter_count % self.shepard_every == 0:
+            self._density_sum(dt, shepard=True)
 
     def _pressure(self, dt=0.0):
         st = self.store
@@ -255,10 +262,13 @@ class SPHRuntime:
                          f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.rc:.4g} m; "
                          "arrays reordered by cell", self._neighbours))
         if self.summation:
-            norm = "Shepard-normalised " if self.density.params.shepard else ""
             out.append(Stage("sph", "density", "density_sum", [names["density"]],
-                             f"{norm}summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
+                             "summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
                              self._density_sum))
+        elif self.shepard_every:
+            out.append(Stage("sph", "density", "shepard_filter", [names["density"]],
+                             f"every {self.shepard_every} steps: rho = sum m_b W_ab / sum (m_b/rho_b) W_ab",
+                             self._shepard_filter))
         out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
         terms = ([] if self.summation else [names["density"]]) + ["pressure gradient"]
         terms += ([names["viscosity"]] if self.viscosity else []) + walls
@@ -294,8 +304,9 @@ class SPHRuntime:
             out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
         if not self.needs_geometry:
             out.append(Skipped("sph", "wall_normal, wall_depth fields", "no wall model needs wall geometry"))
-        if not self.summation:
-            out.append(Skipped("sph", "density summation pass", f"density scheme {self.density.name!r} is a rate in the pair loop"))
+        if not self.summation and not self.shepard_every:
+            out.append(Skipped("sph", "density summation pass", f"density scheme {self.density.name!r} is a rate in the "
+                                                                "pair loop (no Shepard filter: shepard_every = 0)"))
         else:
             out.append(Skipped("sph", "density rate", f"density scheme {self.density.name!r} sums the density; no rate is integrated"))
         return out
