@@ -57,6 +57,88 @@ def _laplacian(m: int, h: float):
 
 
 def solve_cavity(re: float, n: int = 128, dt: float | None = None, tol: float = 1e-7, max_time: float = 400.0) -> CavitySolution:
+    """The steady cavity at ``re`` on an (n+1)^2 grid: a direct Oseen-Picard iteration for
+    re <= 50 (the time march's explicit wall vorticity would need dt ~ h^2 Re there), else
+    the semi-implicit time march."""
+    if re <= 50:
+        return _solve_steady(re, n, tol)
+    return _march(re, n, dt, tol, max_time)
+
+
+def _solve_steady(re: float, n: int, tol: float, max_iter: int = 200) -> CavitySolution:
+    """Solve -lap(psi) = omega, (1/Re) lap(omega) = u . grad(omega) with Thom's wall vorticity
+    as one sparse linear system per Picard iterate of the velocity."""
+    h = 1.0 / n
+    N = n + 1
+    nu = 1.0 / re
+    idx = np.arange(N * N).reshape(N, N)          # node (j, i)
+    P, W = 0, N * N                                # psi block, omega block offsets
+    psi = np.zeros((N, N))
+    omega = np.zeros((N, N))
+    residual = np.inf
+    it = 0
+    for it in range(1, max_iter + 1):
+        u = np.zeros((N, N))
+        v = np.zeros((N, N))
+        u[1:-1, 1:-1] = (psi[2:, 1:-1] - psi[:-2, 1:-1]) / (2 * h)
+        v[1:-1, 1:-1] = -(psi[1:-1, 2:] - psi[1:-1, :-2]) / (2 * h)
+        rows, cols, vals, rhs = [], [], [], np.zeros(2 * N * N)
+
+        def add(r, c, val):
+            rows.append(r)
+            cols.append(c)
+            vals.append(val)
+
+        for j in range(N):
+            for i in range(N):
+                k = idx[j, i]
+                if 0 < j < n and 0 < i < n:
+                    # -lap(psi) - omega = 0
+                    add(P + k, P + k, 4 / h**2)
+                    for jj, ii in ((j + 1, i), (j - 1, i), (j, i + 1), (j, i - 1)):
+                        add(P + k, P + idx[jj, ii], -1 / h**2)
+                    add(P + k, W + k, -1.0)
+                    # nu lap(omega) - u . grad(omega) = 0
+                    add(W + k, W + k, -4 * nu / h**2)
+                    add(W + k, W + idx[j, i + 1], nu / h**2 - u[j, i] / (2 * h))
+                    add(W + k, W + idx[j, i - 1], nu / h**2 + u[j, i] / (2 * h))
+                    add(W + k, W + idx[j + 1, i], nu / h**2 - v[j, i] / (2 * h))
+                    add(W + k, W + idx[j - 1, i], nu / h**2 + v[j, i] / (2 * h))
+                else:
+                    add(P + k, P + k, 1.0)                     # psi = 0 on the walls
+                    add(W + k, W + k, 1.0)                     # Thom: omega_w + 2 psi_adj / h^2 = -2 U_w / h
+                    if j == 0 and 0 < i < n:
+                        add(W + k, P + idx[1, i], 2 / h**2)
+                    elif j == n and 0 < i < n:
+                        add(W + k, P + idx[n - 1, i], 2 / h**2)
+                        rhs[W + k] = -2.0 / h
+                    elif i == 0 and 0 < j < n:
+                        add(W + k, P + idx[j, 1], 2 / h**2)
+                    elif i == n and 0 < j < n:
+                        add(W + k, P + idx[j, n - 1], 2 / h**2)
+        A = sp.csc_matrix((vals, (rows, cols)), shape=(2 * N * N, 2 * N * N))
+        sol = spla.spsolve(A, rhs)
+        new_psi = sol[:N * N].reshape(N, N)
+        residual = np.abs(new_psi - psi).max() / max(np.abs(new_psi).max(), 1e-300)
+        psi = new_psi
+        omega = sol[N * N:].reshape(N, N)
+        if residual < tol:
+            break
+    return _finish(re, n, psi, omega, it, residual)
+
+
+def _finish(re, n, psi, omega, steps, residual) -> CavitySolution:
+    h = 1.0 / n
+    u_full = np.zeros_like(psi)
+    v_full = np.zeros_like(psi)
+    u_full[1:-1, 1:-1] = (psi[2:, 1:-1] - psi[:-2, 1:-1]) / (2 * h)
+    v_full[1:-1, 1:-1] = -(psi[1:-1, 2:] - psi[1:-1, :-2]) / (2 * h)
+    u_full[n, :] = 1.0
+    x = np.linspace(0.0, 1.0, n + 1)
+    return CavitySolution(n, re, x, psi, omega, u_full, v_full, steps, residual)
+
+
+def _march(re: float, n: int, dt: float | None, tol: float, max_time: float) -> CavitySolution:
     h = 1.0 / n
     m = n - 1
     nu = 1.0 / re
@@ -96,13 +178,7 @@ def solve_cavity(re: float, n: int = 128, dt: float | None = None, tol: float = 
         t += dt
         if residual < tol:
             break
-    u_full = np.zeros_like(psi)
-    v_full = np.zeros_like(psi)
-    u_full[1:-1, 1:-1] = (psi[2:, 1:-1] - psi[:-2, 1:-1]) / (2 * h)
-    v_full[1:-1, 1:-1] = -(psi[1:-1, 2:] - psi[1:-1, :-2]) / (2 * h)
-    u_full[n, :] = 1.0
-    x = np.linspace(0.0, 1.0, n + 1)
-    return CavitySolution(n, re, x, psi, omega, u_full, v_full, steps, residual)
+    return _finish(re, n, psi, omega, steps, residual)
 
 
 def read_table(path) -> dict[str, np.ndarray]:

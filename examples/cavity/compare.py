@@ -1,0 +1,212 @@
+"""Compare a lid-driven cavity run with Ghia, Ghia & Shin (1982) and the finite-difference reference.
+
+    python examples/cavity/compare.py cavity.h5            # errors + cavity.png
+    python examples/cavity/compare.py --study              # Re = 100: 3 resolutions x 2 kernels, with run times
+    python examples/cavity/compare.py --fd-check           # the FD solver against Ghia (Re = 100, 400)
+
+The SPH velocity is interpolated (Shepard-normalised kernel sums over the fluid particles)
+to the points of Ghia's tables on the vertical (u) and horizontal (v) centre lines; the
+error is the RMS over those points, wall points excluded (and Ghia's Re = 400 misprint at
+x = 0.9063), as a fraction of the lid speed.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+import quanta
+from quanta.scene import apply_overrides
+from quanta_sph.cavity_fd import read_table, solve_cavity
+from quanta_sph.exact import sph_interpolate
+
+HERE = Path(__file__).resolve().parent
+U_TABLE = read_table(HERE / "ghia1982_table1_u_vertical_centreline.csv")
+V_TABLE = read_table(HERE / "ghia1982_table2_v_horizontal_centreline.csv")
+GHIA_RE = (100, 400)
+
+
+def problem(run):
+    sc = tomllib.loads(run.scene_text)
+    apply_overrides(sc, run.overrides, "<run>")
+    fluid = sc["fluid"][0]
+    (x0, x1), (y0, y1) = fluid["fill"]["rectangle"]
+    lid = next(w for w in sc["wall"] if any(w.get("velocity", [0, 0])))
+    U = float(np.hypot(*lid["velocity"]))
+    L = x1 - x0
+    h = sc["sph"].get("h_over_dx", 1.3) * fluid["fill"]["spacing"]
+    return {"L": L, "U": U, "x0": x0, "y0": y0, "re": U * L / fluid["nu"], "h": h, "kernel": sc["sph"]["kernel"]["name"]}
+
+
+def points(re):
+    """Ghia's sample points (unit square) and which to score."""
+    iu = (U_TABLE["y_exact"] > 0) & (U_TABLE["y_exact"] < 1)
+    iv = (V_TABLE["x_exact"] > 0) & (V_TABLE["x_exact"] < 1)
+    if round(re) == 400:
+        iv &= V_TABLE["index_129"] != 117
+    return U_TABLE["y_exact"][iu], V_TABLE["x_exact"][iv], iu, iv
+
+
+_FD_CACHE: dict = {}
+
+
+def fd_reference(re, n=128):
+    """The FD solution (unit square), cached on disk under ~/.cache/quanta."""
+    key = (round(re, 6), n)
+    if key in _FD_CACHE:
+        return _FD_CACHE[key]
+    from quanta.compile import cache_dir
+
+    path = cache_dir().parent / f"cavity_fd_re{re:g}_n{n}.npz"
+    if path.exists():
+        d = np.load(path)
+        sol = type("FD", (), {})()
+        from quanta_sph.cavity_fd import CavitySolution
+
+        sol = CavitySolution(n, re, d["x"], d["psi"], d["omega"], d["u"], d["v"], int(d["steps"]), float(d["residual"]))
+    else:
+        sol = solve_cavity(re, n)
+        np.savez(path, x=sol.x, psi=sol.psi, omega=sol.omega, u=sol.u, v=sol.v, steps=sol.steps, residual=sol.residual)
+    _FD_CACHE[key] = sol
+    return sol
+
+
+def sph_profiles(path, frame=-1):
+    run = quanta.load(path)
+    pr = problem(run)
+    d = run.frame(frame)["fluid"]
+    ys, xs, _, _ = points(pr["re"])
+    L, U = pr["L"], pr["U"]
+    from quanta.registry import Registry
+
+    kernel = Registry().get("kernel", pr["kernel"])
+    pu = np.column_stack([np.full_like(ys, 0.5), ys]) * L + [pr["x0"], pr["y0"]]
+    pv = np.column_stack([xs, np.full_like(xs, 0.5)]) * L + [pr["x0"], pr["y0"]]
+    u = sph_interpolate(d["x"], d["v"][:, 0], d["m"], d["rho"], pu, pr["h"], kernel) / U
+    v = sph_interpolate(d["x"], d["v"][:, 1], d["m"], d["rho"], pv, pr["h"], kernel) / U
+    return pr, run.times[frame], ys, u, xs, v
+
+
+def rms(a):
+    return float(np.sqrt(np.mean(np.square(a))))
+
+
+def errors(path, frame=-1, fd_n=128) -> dict:
+    pr, t, ys, u, xs, v = sph_profiles(path, frame)
+    out = {"t": float(t), "re": pr["re"]}
+    re = round(pr["re"])
+    if re in GHIA_RE:
+        _, _, iu, iv = points(re)
+        out["ghia"] = rms(np.r_[u - U_TABLE[f"u_Re{re}"][iu], v - V_TABLE[f"v_Re{re}"][iv]])
+    fd = fd_reference(pr["re"], fd_n)
+    out["fd"] = rms(np.r_[u - fd.u_at(np.full_like(ys, 0.5), ys), v - fd.v_at(xs, np.full_like(xs, 0.5))])
+    return out
+
+
+def plot(path, out_png, fd_n=128):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pr, t, ys, u, xs, v = sph_profiles(path)
+    re = round(pr["re"])
+    fd = fd_reference(pr["re"], fd_n)
+    e = errors(path, fd_n=fd_n)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), dpi=110)
+    g = np.linspace(0, 1, 201)
+    axes[0].plot(fd.u_at(np.full_like(g, 0.5), g), g, "k-", lw=1, label=f"finite differences ({fd_n}^2)")
+    axes[0].plot(u, ys, "o", ms=4, label="quanta SPH")
+    axes[1].plot(g, fd.v_at(g, np.full_like(g, 0.5)), "k-", lw=1, label=f"finite differences ({fd_n}^2)")
+    axes[1].plot(xs, v, "o", ms=4, label="quanta SPH")
+    if re in GHIA_RE:
+        axes[0].plot(U_TABLE[f"u_Re{re}"], U_TABLE["y_exact"], "s", mfc="none", label="Ghia et al. 1982")
+        axes[1].plot(V_TABLE["x_exact"], V_TABLE[f"v_Re{re}"], "s", mfc="none", label="Ghia et al. 1982")
+    axes[0].set_xlabel("u / U on x = L/2")
+    axes[0].set_ylabel("y / L")
+    axes[1].set_xlabel("x / L")
+    axes[1].set_ylabel("v / U on y = L/2")
+    for ax in axes:
+        ax.legend(fontsize=8)
+    title = f"Lid-driven cavity, Re = {pr['re']:g}, t = {t:.3g} s: RMS error {e['fd']:.2%} of U vs FD"
+    if "ghia" in e:
+        title += f", {e['ghia']:.2%} vs Ghia"
+    fig.suptitle(title)
+    fig.savefig(out_png, bbox_inches="tight")
+    plt.close(fig)
+
+
+CHOICES = {
+    "wendland_c2, h = 2 dx": [],
+    "cubic_spline, h = 1.3 dx": ['sph.kernel={name="cubic_spline"}', "sph.h_over_dx=1.3",
+                                 "wall.walls.layers=3", "wall.lid.layers=3"],
+}
+
+
+def study(outdir: Path, scene=HERE / "re100.toml", spacings=(1 / 20, 1 / 30, 1 / 40)):
+    from quanta.scene import load_scene
+    from quanta.simulation import Simulation
+
+    outdir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for label, overrides in CHOICES.items():
+        for dx in spacings:
+            out = outdir / f"cavity_{label.split(',')[0]}_n{round(1 / dx)}.h5"
+            sc = load_scene(scene, overrides=overrides + [f"fluid.fluid.fill.spacing={dx}", "run.progress=false"])
+            t0 = time.perf_counter()
+            sim = Simulation(sc)
+            res = sim.run(output=out, progress=False)
+            wall = time.perf_counter() - t0
+            rows.append((label, round(1 / dx), sim.phases[0].store.n, res.steps, wall, errors(out)))
+            print(f"{label}, {round(1 / dx)}^2: {wall:.1f} s", flush=True)
+    print()
+    print(f"{'components':<26} {'fluid':>7} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'RMS vs Ghia':>11} {'RMS vs FD':>10}")
+    for label, n, N, steps, wall, e in rows:
+        print(f"{label:<26} {f'{n}x{n}':>7} {N:9d} {steps:6d} {wall:8.1f} {e.get('ghia', float('nan')):11.2%} {e['fd']:10.2%}")
+    return rows
+
+
+def fd_check():
+    for re in GHIA_RE:
+        for n in (64, 128):
+            t0 = time.perf_counter()
+            fd = fd_reference(re, n)
+            ys, xs, iu, iv = points(re)
+            e = rms(np.r_[fd.u_at(np.full_like(ys, 0.5), ys) - U_TABLE[f"u_Re{re}"][iu],
+                          fd.v_at(xs, np.full_like(xs, 0.5)) - V_TABLE[f"v_Re{re}"][iv]])
+            print(f"FD Re = {re}, {n}^2 grid: RMS difference from Ghia {e:.3%} of U ({fd.steps} steps, {time.perf_counter() - t0:.1f} s)")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run", nargs="?")
+    ap.add_argument("-o", "--output")
+    ap.add_argument("--study", action="store_true")
+    ap.add_argument("--fd-check", action="store_true")
+    ap.add_argument("--outdir", default="cavity_study")
+    args = ap.parse_args(argv)
+    if args.fd_check:
+        fd_check()
+        return 0
+    if args.study:
+        study(Path(args.outdir))
+        return 0
+    if not args.run:
+        ap.error("give a run file, --study or --fd-check")
+    e = errors(args.run)
+    msg = f"Re = {e['re']:g}, t = {e['t']:.4g} s: RMS error {e['fd']:.2%} of the lid speed against the FD reference"
+    if "ghia" in e:
+        msg += f", {e['ghia']:.2%} against Ghia et al. (1982)"
+    print(msg)
+    png = args.output or str(Path(args.run).with_suffix(".png"))
+    plot(args.run, png)
+    print(f"wrote {png}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
