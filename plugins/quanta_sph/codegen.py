@@ -93,7 +93,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, acc, drho, dvx, de, divv_out):
+          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, acc, drho, dvx, de, divv_out, dr):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -117,6 +117,8 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
             xsx = 0.0
             xsy = 0.0
             des = 0.0
+            shx = 0.0
+            shy = 0.0
             dvs = 0.0
             for dcy in range(-1, 2):
                 for dcx in range(-1, 2):
@@ -141,7 +143,18 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
                             fp = -mb * (pra + p[ib] / (rhob * rhob)) * F
                             axs += fp * rx
                             ays += fp * ry
-{ENERGY_P}{XSPH}'''
+{ENERGY_P}{XSPH}{SHIFT}'''
+
+SHIFT = '''\
+                            gs = shift_weight(mb, rhob, kernel_W(r, h), shift_prm) * F
+                            shx += gs * rx
+                            shy += gs * ry
+'''
+SHIFT_STORE = '''\
+                dsx, dsy = shift_step(shx, shy, h, shift_prm)
+                dr[ia, 0] = dsx
+                dr[ia, 1] = dsy
+'''
 
 ENERGY_P = '''\
                             des -= 0.5 * fp * (vx * rx + vy * ry)
@@ -183,7 +196,7 @@ WALL_PRESSURE = '''\
                             fp = -mb * (pra + p[ib] / (rhob * rhob)) * F
                             axs += fp * rx
                             ays += fp * ry
-'''
+{SHIFT}'''
 WALL_NO_PRESSURE = '''\
                             rhob = rhoa
 '''
@@ -208,7 +221,7 @@ RATES_TAIL = '''\
 {BODY}
                 acc[ia, 0] = axs
                 acc[ia, 1] = ays
-{XSPH_STORE}{ENERGY_STORE}            else:
+{XSPH_STORE}{ENERGY_STORE}{SHIFT_STORE}            else:
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
             drho[ia] = drs
@@ -220,7 +233,7 @@ def _ref(cls) -> str:
 
 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
-             heat=None) -> tuple[str, list]:
+             heat=None, shifting=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
@@ -255,9 +268,12 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         use(type(xsph), "_xsph", [("term", "xsph_term")])
     if heat is not None:
         use(type(heat), "_heat", [("term", "heat_term")])
+    if shifting is not None:
+        use(type(shifting), "_shift", [("weight", "shift_weight"), ("step", "shift_step")])
+    shift = SHIFT if shifting is not None else ""
     energy_p = (ENERGY_P if energy is not None else "") + (DIVV + HEAT if heat is not None else "")
     head = RATES_HEAD.replace("{WALL_A}", WALL_A_RATE if rate else "").replace("{XSPH}", XSPH if xsph is not None else "")
-    head = head.replace("{ENERGY_P}", energy_p)
+    head = head.replace("{ENERGY_P}", energy_p).replace("{SHIFT}", shift)
     if not rate:  # summation: walls have no rates, and no density rate is summed
         head = head.replace("if ka != 0 and evolves[ka] == 0:", "if ka != 0:")
     body = [head]
@@ -265,7 +281,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         body.append(FLUID_VISC.replace("{ENERGY_V}", ENERGY_V if energy is not None else ""))
     for k, model in seen.items():
         body.append(WALL_HEAD.format(k=k))
-        body.append(WALL_PRESSURE if model.in_pressure else WALL_NO_PRESSURE)
+        body.append(WALL_PRESSURE.replace("{SHIFT}", shift) if model.in_pressure else WALL_NO_PRESSURE)
         if viscosity is not None:
             geom = "wn[ib, 0], wn[ib, 1], wd[ib]" if model.needs_geometry else "0.0, 0.0, 0.0"
             body.append(WALL_VISC.format(k=k, geom=geom))
@@ -273,6 +289,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
             body.append(WALL_FORCE.format(k=k))
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
     tail = tail.replace("{ENERGY_STORE}", (ENERGY_STORE if energy is not None else "") + (DIVV_STORE if heat is not None else ""))
+    tail = tail.replace("{SHIFT_STORE}", SHIFT_STORE if shifting is not None else "")
     tail = tail.replace("{XSPH_STORE}", "                dvx[ia, 0] = xsx\n                dvx[ia, 1] = xsy\n" if xsph is not None else "")
     body.append(tail)
     source = "".join(body)

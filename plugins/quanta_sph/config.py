@@ -128,10 +128,11 @@ class SPHTable(Params):
     velocity_correction: dict[str, Any] | None = Field(None, description='e.g. {name = "xsph", epsilon = 0.5}')
     energy: dict[str, Any] | None = Field(None, description='{name = "energy_equation"}; needed by an EOS of e (ideal_gas)')
     heat: dict[str, Any] | None = Field(None, description='artificial heat, e.g. {name = "monaghan1992"}; needs the energy equation')
+    shifting: dict[str, Any] | None = Field(None, description='particle shifting, {name = "shifting", coefficient = 0.1}')
     h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
 
 
-SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction", "energy", "heat")
+SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction", "energy", "heat", "shifting")
 
 
 @dataclass

@@ -44,6 +44,15 @@ def drift(x, v, kind, dt):
 
 
 @njit(parallel=True, cache=True)
+def shift(x, dr, kind):
+    """Apply a particle shift (fluid particles only)."""
+    for i in prange(x.shape[0]):
+        if kind[i] == 0:
+            x[i, 0] += dr[i, 0]
+            x[i, 1] += dr[i, 1]
+
+
+@njit(parallel=True, cache=True)
 def drift_corrected(x, v, dv, kind, dt):
     """A whole step of position with a velocity correction (XSPH): x += dt (v + dv)."""
     for i in prange(x.shape[0]):

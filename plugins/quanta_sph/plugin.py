@@ -10,13 +10,13 @@ from .eos import IdealGas, Linear, Tait
 from .forces import UniformBodyForce
 from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
 from .phase import SPHPhase
-from .viscosity import XSPH, Artificial, Laminar
+from .viscosity import XSPH, Artificial, Laminar, Shifting
 from .walls import MorrisWall, RepulsiveWall
 
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, MorrisWall, RepulsiveWall,
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall,
             UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat]
 
 

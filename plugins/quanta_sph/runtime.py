@@ -27,6 +27,7 @@ FIELDS = {
     "cs": FieldSpec("cs", (), np.float64, "sound speed (m/s)"),
     "dv_xsph": FieldSpec("dv_xsph", (2,), np.float64, "XSPH velocity correction (m/s)"),
     "e": FieldSpec("e", (), np.float64, "specific internal energy (J/kg)"),
+    "dr_shift": FieldSpec("dr_shift", (2,), np.float64, "particle shift applied at the next drift (m)"),
     "de": FieldSpec("de", (), np.float64, "rate of specific internal energy (W/kg)"),
     "divv": FieldSpec("divv", (), np.float64, "velocity divergence of the last rate evaluation (1/s)"),
     "id": FieldSpec("id", (), np.int64, "global particle id"),
@@ -53,10 +54,12 @@ class SPHRuntime:
         self.energy = comps.get("energy")
         self.heat = comps.get("heat")
         self.heat_prm = self.heat.prm() if self.heat is not None else _EMPTY1
+        self.shifting = comps.get("shifting")
         self.xsph_prm = self.xsph.prm() if self.xsph is not None else _EMPTY1
         dx = cfg.spacing
         self.h = cfg.table.h_over_dx * dx
         self.rc = self.kernel.support * self.h
+        self.shift_prm = (self.shifting.prm(dx, self.kernel.W(dx, self.h)) if self.shifting is not None else _EMPTY1)
         box = core.domain.box
         self.per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
         self.lo = np.array([box[0][0], box[1][0]])
@@ -114,6 +117,8 @@ class SPHRuntime:
         if self.energy is not None:
             st.add_field(FIELDS["e"])
             st.add_field(FIELDS["de"])
+        if self.shifting is not None:
+            st.add_field(FIELDS["dr_shift"])
         if self.heat is not None:
             st.add_field(FIELDS["divv"])
             self._divv_out = np.zeros(n)
@@ -166,10 +171,10 @@ class SPHRuntime:
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de")]
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift")]
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
-                                self.xsph, self.energy, self.heat)
+                                self.xsph, self.energy, self.heat, self.shifting)
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -189,6 +194,8 @@ class SPHRuntime:
             I.drift_corrected(st["x"], st["v"], st["dv_xsph"], st["kind"], dt)
         else:
             I.drift(st["x"], st["v"], st["kind"], dt)
+        if self.shifting is not None:
+            I.shift(st["x"], st["dr_shift"], st["kind"])
 
     def _wrap(self, dt):
         self.periodic.apply(self.store["x"], self.lo, self.length)
@@ -227,10 +234,11 @@ class SPHRuntime:
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
-                       st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, st["a"], st["drho"],
+                       st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, self.shift_prm, st["a"], st["drho"],
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
-                       self._divv_out if self.heat is not None else _EMPTY1)
+                       self._divv_out if self.heat is not None else _EMPTY1,
+                       st["dr_shift"] if self.shifting is not None else _EMPTY2)
         if self.heat is not None:  # the divergence just computed is read at the next evaluation
             st.arrays["divv"], self._divv_out = self._divv_out, st.arrays["divv"]
 
@@ -250,7 +258,8 @@ class SPHRuntime:
         names = self.component_names()
         walls = [f"wall: {m.name}" for m in self.wall_models]
         rho_kick = ("" if self.summation else ", rho += dt/2 drho") + (", e += dt/2 de" if self.energy is not None else "")
-        drift = "x += dt (v + dv_xsph)" if self.xsph is not None else "x += dt v"
+        drift = ("x += dt (v + dv_xsph)" if self.xsph is not None else "x += dt v") + \
+            (" + dr_shift" if self.shifting is not None else "")
         out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"] +
                      ([f"velocity_correction: {self.xsph.name}"] if self.xsph is not None else []),
                      f"v += dt/2 a{rho_kick}, {drift}", self._predict)]
@@ -276,6 +285,8 @@ class SPHRuntime:
             terms.append(f"energy: {self.energy.name}")
         if self.heat is not None:
             terms.append(f"heat: {self.heat.name}")
+        if self.shifting is not None:
+            terms.append(f"shifting: {self.shifting.name}")
         if self.body_force is not None:
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
@@ -296,6 +307,8 @@ class SPHRuntime:
             out.append(Skipped("sph", "body force", "no [body_force], or its acceleration is zero"))
         if self.xsph is None:
             out.append(Skipped("sph", "velocity correction (XSPH)", "no [sph].velocity_correction named"))
+        if self.shifting is None:
+            out.append(Skipped("sph", "particle shifting", "no [sph].shifting named"))
         if self.energy is None:
             out.append(Skipped("sph", "energy equation and e, de fields", "no [sph].energy named (the EOS does not depend on e)"))
         if self.heat is None:
@@ -328,6 +341,8 @@ class SPHRuntime:
             used.append(("energy", self.energy.name))
         if self.heat is not None:
             used.append(("heat", self.heat.name))
+        if self.shifting is not None:
+            used.append(("shifting", self.shifting.name))
         used += [("wall", m.name) for m in self.wall_models]
         if self.body_force is not None:
             used.append(("body_force", self.body_force.name))

@@ -9,6 +9,8 @@ acceleration (ax, ay) of particle a due to neighbour b, with ``(rx, ry) = x_a - 
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 from pydantic import Field
@@ -100,3 +102,50 @@ class XSPH(Component):
 
     def prm(self) -> np.ndarray:
         return np.array([self.params.epsilon])
+
+
+# ---- particle shifting (Sun et al. 2017 style, with the tensile-instability term) ------
+
+
+@njit(cache=True, fastmath=True)
+def shift_weight(m_b, rho_b, w, prm):
+    """V_b (1 + R (W_ab / W(dx))^n): the weight of grad W_ab in the concentration gradient."""
+    q = w * prm[3]
+    return m_b / rho_b * (1.0 + prm[1] * q ** prm[2])
+
+
+@njit(cache=True, fastmath=True)
+def shift_step(gx, gy, h, prm):
+    """dr = -coefficient h^2 grad C, capped at max_shift h."""
+    dx = -prm[0] * h * h * gx
+    dy = -prm[0] * h * h * gy
+    s = math.sqrt(dx * dx + dy * dy)
+    cap = prm[4] * h
+    if s > cap:
+        return dx * cap / s, dy * cap / s
+    return dx, dy
+
+
+class ShiftingParams(Params):
+    coefficient: float = Field(0.1, gt=0, le=2, description="C in dr = -C h^2 grad(concentration) per step (-); "
+                                                            "Sun et al. (2017) use 4 CFL Ma")
+    R: float = Field(0.2, ge=0, description="tensile-instability coefficient (-)")
+    n: float = Field(4.0, gt=0, description="tensile-instability exponent (-)")
+    max_shift: float = Field(0.05, gt=0, le=0.5, description="largest shift per step, over h (-)")
+
+
+class Shifting(Component):
+    """Particle shifting: after each drift, x_a += dr_a with dr_a = -C h^2 sum_b V_b (1 + R (W_ab/W(dx))^n) grad_a W_ab
+    over fluid and in-pressure wall particles (Lind et al. 2012; Sun et al. 2017). For flows without free surfaces."""
+
+    role = "shifting"
+    name = "shifting"
+    summary = "particle shifting against clumping and voids (Lind et al. 2012; Sun et al. 2017)"
+    Params = ShiftingParams
+    examples = [{}]
+    weight = staticmethod(shift_weight)
+    step = staticmethod(shift_step)
+
+    def prm(self, dx: float, w_dx: float):
+        p = self.params
+        return np.array([p.coefficient, p.R, p.n, 1.0 / w_dx, p.max_shift])

@@ -19,6 +19,7 @@ SUITES = {
     "density": density,
     "viscosity": viscosity,
     "velocity_correction": SimpleNamespace(check_all=viscosity.check_velocity_correction),
+    "shifting": SimpleNamespace(check_all=viscosity.check_shifting),
     "wall": walls,
     "energy": SimpleNamespace(check_all=energy.check_energy_conserved),
     "heat": SimpleNamespace(check_all=energy.check_heat),

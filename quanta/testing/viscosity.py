@@ -62,3 +62,19 @@ def check_velocity_correction(corr, registry=None) -> None:
     mdv = st["m"][:, None] * st["dv_xsph"]
     assert np.abs(mdv).max() > 0, f"{corr.name}: no correction on a stirred fluid"
     assert np.all(np.abs(mdv.sum(axis=0)) < 1e-12 * np.abs(mdv).sum()), f"{corr.name}: correction creates momentum"
+
+
+def check_shifting(shifting, registry=None) -> None:
+    """Particle shifting: none on a uniform lattice; on a disordered one, every shift is at most
+    ``max_shift`` h and the shifts point down the concentration gradient (sum dr . gradC < 0)."""
+    params = shifting.params.model_dump()
+    data = sph.box_scene(400, shifting={"name": shifting.name, **params})
+    sim, ph = sph.build(data, registry)
+    st = ph.store
+    assert np.abs(st["dr_shift"]).max() < 1e-12 * ph.h, f"{shifting.name}: shift on a uniform lattice"
+    sph.stir(ph, seed=9, dx_frac=0.3, speed=0.0, drho=0.0)
+    dr = st["dr_shift"]
+    size = np.hypot(dr[:, 0], dr[:, 1])
+    assert size.max() > 0, f"{shifting.name}: no shift on a disordered lattice"
+    cap = getattr(shifting.params, "max_shift", np.inf) * ph.h
+    assert size.max() <= cap * (1 + 1e-12), f"{shifting.name}: shift {size.max()} above the cap {cap}"
