@@ -7,7 +7,9 @@
 The SPH velocity is interpolated (Shepard-normalised kernel sums over the fluid particles)
 to the points of Ghia's tables on the vertical (u) and horizontal (v) centre lines; the
 error is the RMS over those points, wall points excluded (and Ghia's Re = 400 misprint at
-x = 0.9063), as a fraction of the lid speed.
+x = 0.9063), as a fraction of the lid speed. A steady flow's particle noise is averaged out
+by taking the mean profile of the last frames (``--average N``, default 5; both the last
+frame's error and the averaged one are printed).
 """
 from __future__ import annotations
 
@@ -95,8 +97,24 @@ def rms(a):
     return float(np.sqrt(np.mean(np.square(a))))
 
 
-def errors(path, frame=-1, fd_n=128) -> dict:
-    pr, t, ys, u, xs, v = sph_profiles(path, frame)
+def averaged_profiles(path, last: int = 1):
+    """Profiles of the last ``last`` frames in the second half of the run, averaged (a steady
+    flow's particle noise averages out)."""
+    times = quanta.load(path).times
+    frames = [i for i in range(len(times) - last, len(times)) if i >= 0 and times[i] >= 0.5 * times[-1]]
+    parts = [sph_profiles(path, f) for f in frames]
+    pr, t, ys, _, xs, _ = parts[-1]
+    u = np.mean([p[3] for p in parts], axis=0)
+    v = np.mean([p[5] for p in parts], axis=0)
+    return pr, t, ys, u, xs, v
+
+
+def errors(path, frame=-1, fd_n=128, average_last: int = 0) -> dict:
+    """RMS errors of frame ``frame``, or of the mean of the last ``average_last`` frames."""
+    if average_last:
+        pr, t, ys, u, xs, v = averaged_profiles(path, average_last)
+    else:
+        pr, t, ys, u, xs, v = sph_profiles(path, frame)
     out = {"t": float(t), "re": pr["re"]}
     re = round(pr["re"])
     if re in GHIA_RE:
@@ -107,16 +125,16 @@ def errors(path, frame=-1, fd_n=128) -> dict:
     return out
 
 
-def plot(path, out_png, fd_n=128):
+def plot(path, out_png, fd_n=128, average_last: int = 0):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pr, t, ys, u, xs, v = sph_profiles(path)
+    pr, t, ys, u, xs, v = averaged_profiles(path, average_last) if average_last else sph_profiles(path)
     re = round(pr["re"])
     fd = fd_reference(pr["re"], fd_n)
-    e = errors(path, fd_n=fd_n)
+    e = errors(path, fd_n=fd_n, average_last=average_last)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), dpi=110)
     g = np.linspace(0, 1, 201)
     axes[0].plot(fd.u_at(np.full_like(g, 0.5), g), g, "k-", lw=1, label=f"finite differences ({fd_n}^2)")
@@ -132,7 +150,8 @@ def plot(path, out_png, fd_n=128):
     axes[1].set_ylabel("v / U on y = L/2")
     for ax in axes:
         ax.legend(fontsize=8)
-    title = f"Lid-driven cavity, Re = {pr['re']:g}, t = {t:.3g} s: RMS error {e['fd']:.2%} of U vs FD"
+    when = f"mean of frames t = {t / 2:.3g}..{t:.3g} s (at most {average_last})" if average_last else f"t = {t:.3g} s"
+    title = f"Lid-driven cavity, Re = {pr['re']:g}, {when}: RMS error {e['fd']:.2%} of U vs FD"
     if "ghia" in e:
         title += f", {e['ghia']:.2%} vs Ghia"
     fig.suptitle(title)
@@ -188,6 +207,7 @@ def main(argv=None):
     ap.add_argument("--study", action="store_true")
     ap.add_argument("--fd-check", action="store_true")
     ap.add_argument("--outdir", default="cavity_study")
+    ap.add_argument("--average", type=int, default=5, help="average the profiles of the last N frames (0: last frame only)")
     args = ap.parse_args(argv)
     if args.fd_check:
         fd_check()
@@ -197,13 +217,16 @@ def main(argv=None):
         return 0
     if not args.run:
         ap.error("give a run file, --study or --fd-check")
-    e = errors(args.run)
-    msg = f"Re = {e['re']:g}, t = {e['t']:.4g} s: RMS error {e['fd']:.2%} of the lid speed against the FD reference"
-    if "ghia" in e:
-        msg += f", {e['ghia']:.2%} against Ghia et al. (1982)"
-    print(msg)
+    for label, avg in (("last frame", 0), (f"mean of the last {args.average} frames of the second half", args.average)):
+        if label != "last frame" and not args.average:
+            continue
+        e = errors(args.run, average_last=avg)
+        msg = f"Re = {e['re']:g}, t = {e['t']:.4g} s, {label}: RMS error {e['fd']:.2%} of the lid speed against the FD reference"
+        if "ghia" in e:
+            msg += f", {e['ghia']:.2%} against Ghia et al. (1982)"
+        print(msg)
     png = args.output or str(Path(args.run).with_suffix(".png"))
-    plot(args.run, png)
+    plot(args.run, png, average_last=args.average)
     print(f"wrote {png}")
     return 0
 
