@@ -119,3 +119,15 @@ def test_repulsive_force_only_inside_cutoff_and_repulsive():
     assert repulsive_force(1.2, 0.0, 1.2, 1.0, prm) == (0.0, 0.0)
     fx, fy = repulsive_force(0.5, 0.0, 0.5, 1.0, prm)
     assert fx > 0 and fy == 0.0  # pushes fluid particle a away from wall particle b
+
+
+def test_free_slip_channel_is_a_plug_flow(channel_toml, write_scene):
+    """With free-slip plates the body force accelerates the whole channel uniformly: u = F t."""
+    from quanta.scene import load_scene
+
+    text = channel_toml.replace('"morris"', '"free_slip"')
+    sim = Simulation(load_scene(write_scene(text), overrides=["run.end_time=0.02"]))
+    sim.run(progress=False)
+    st = sim.phases[0].store
+    u = st["v"][st["kind"] == 0]
+    assert np.allclose(u[:, 0], 2.0e-4 * 0.02, rtol=1e-6) and np.abs(u[:, 1]).max() < 1e-12

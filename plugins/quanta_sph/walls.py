@@ -110,3 +110,31 @@ class RepulsiveWall(WallModel):
         D = p.strength if p.strength is not None else info["c0"] ** 2
         r0 = p.cutoff if p.cutoff is not None else info["spacing"]
         return np.array([D, r0, p.p1, p.p2, 1.0 if p.no_slip else 0.0])
+
+
+# ---- free slip ---------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def free_slip_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
+    """The wall shows the fluid particle its own tangential velocity and the wall's normal one:
+    no shear stress, no flow through the wall."""
+    vn_a = vxa * nx + vya * ny
+    vn_w = vxb * nx + vyb * ny
+    return vxa + (vn_w - vn_a) * nx, vya + (vn_w - vn_a) * ny
+
+
+class FreeSlipParams(Params):
+    pass
+
+
+class FreeSlipWall(WallModel):
+    """Boundary particles that take part in the pressure sums like ``morris`` walls but exert no
+    shear: in the viscous term they mirror the fluid particle's tangential velocity."""
+
+    name = "free_slip"
+    summary = "free-slip boundary particles (no shear stress)"
+    Params = FreeSlipParams
+    in_pressure = True
+    needs_geometry = True
+    velocity = staticmethod(free_slip_velocity)
