@@ -130,6 +130,45 @@ def bench(name, n, threads, steps):
 
 
 @main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("--factors", default="0.5,1,2,4,8", show_default=True,
+              help="scale the [time_step] safety factors (cfl, viscous, force) by each of these")
+@click.option("--sweep", default=None, metavar="KEY=V1,V2,...",
+              help="instead of --factors, sweep one scene key over values (e.g. sph.eos.c0=5,10,20)")
+@click.option("--variant", "variants", multiple=True, metavar="LABEL:KEY=VALUE;KEY=VALUE",
+              help="a component choice to test, as --set overrides (repeatable)")
+@click.option("--compare", default=None, type=click.Path(dir_okay=False),
+              help="an example's compare script (with errors(run_file) -> dict) to measure accuracy")
+@click.option("--tolerance", default=1.5, show_default=True, help="accurate: errors within this factor of the smallest one's")
+@_set_option
+def stability(scene, factors, sweep, variants, compare, tolerance, overrides):
+    """Stress-test SCENE: raise the time-step safety factor step by step (or sweep a key) per variant."""
+    from .bench.stability import run_trials, summarise
+
+    key = None
+    if sweep:
+        key, _, vals = sweep.partition("=")
+        values = [float(v) for v in vals.split(",") if v]
+    else:
+        values = [float(v) for v in factors.split(",") if v]
+    parsed = {}
+    for v in variants:
+        label, _, sets = v.partition(":")
+        parsed[label] = [s.strip() for s in sets.split(";") if s.strip()]
+    what = key or "time-step factor"
+    click.echo(f"{'variant':<28} {what:>16} {'steps':>7} {'wall (s)':>8}  result")
+    trials = []
+    for t in run_trials(scene, values, parsed or None, key, compare, overrides):
+        trials.append(t)
+        result = ("stable" + ("; " + ", ".join(f"{k} {v:.4g}" for k, v in t.errors.items()) if t.errors else "")
+                  if t.stable else t.message)
+        click.echo(f"{t.variant:<28} {t.value:>16g} {t.steps:>7d} {t.wall:>8.1f}  {result}")
+    click.echo("")
+    for line in summarise(trials, tolerance):
+        click.echo(line)
+
+
+@main.command()
 @click.argument("run_file", type=click.Path(exists=True, dir_okay=False))
 def repair(run_file):
     """Make a run file killed mid-run (kill -9) openable by ParaView: copies it into a clean file."""

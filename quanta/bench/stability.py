@@ -1,0 +1,107 @@
+"""Stress-testing numerical stability: ``quanta stability SCENE``.
+
+Runs a scene with the time-step safety factors ([time_step] cfl, viscous, force) scaled by
+each of ``factors`` (or any scene key swept over values), for each variant (a set of
+``--set`` overrides, e.g. another component), and reports per run: steps, wall time, whether
+it stayed stable (and, if not, the blow-up message: step, quantity, particle), and the
+errors of an example's compare script. Per variant it names the largest factor that stayed
+stable, and the largest that also stayed accurate (every error within ``tolerance`` times
+the error at the smallest factor).
+"""
+from __future__ import annotations
+
+import importlib.util
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..errors import QuantaError, SimulationError
+
+
+@dataclass
+class Trial:
+    variant: str
+    value: float
+    steps: int = 0
+    wall: float = 0.0
+    stable: bool = True
+    message: str = ""
+    errors: dict = field(default_factory=dict)
+
+
+def load_compare(path):
+    if path is None:
+        return None
+    path = Path(path)
+    if not path.exists():
+        raise QuantaError(f"{path}: no such compare script")
+    spec = importlib.util.spec_from_file_location(f"stability_compare_{abs(hash(str(path)))}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    if not hasattr(module, "errors"):
+        raise QuantaError(f"{path}: a compare script must define errors(run_file) -> dict of errors")
+    return module
+
+
+def _numeric(errors: dict) -> dict:
+    return {k: float(v) for k, v in errors.items()
+            if isinstance(v, (int, float)) and k not in ("t", "re") and math.isfinite(float(v))}
+
+
+def run_trials(scene, values, variants=None, sweep_key=None, compare=None, overrides=(), base_time_step=None):
+    """Run every (variant, value); returns the list of :class:`Trial`."""
+    from ..scene import load_scene
+    from ..simulation import Simulation
+
+    variants = variants or {"as given": []}
+    module = load_compare(compare)
+    trials = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, extra in variants.items():
+            base = load_scene(scene, overrides=list(overrides) + list(extra))
+            ts = base.core.time_step
+            for value in values:
+                if sweep_key is None:
+                    sets = [f"time_step.cfl={ts.cfl * value}", f"time_step.viscous={ts.viscous * value}",
+                            f"time_step.force={ts.force * value}"]
+                else:
+                    sets = [f"{sweep_key}={value}"]
+                trial = Trial(label, value)
+                out = Path(tmp) / f"trial_{len(trials)}.h5"
+                t0 = time.perf_counter()
+                try:
+                    sim = Simulation(load_scene(scene, overrides=list(overrides) + list(extra) + sets + ["run.progress=false"]))
+                    res = sim.run(output=out, progress=False)
+                    trial.steps = res.steps
+                except SimulationError as exc:
+                    trial.stable = False
+                    trial.message = str(exc).split(". Usual causes")[0]
+                    trial.steps = sim.step
+                except QuantaError as exc:
+                    trial.stable = False
+                    trial.message = f"refused: {exc}"
+                trial.wall = time.perf_counter() - t0
+                if trial.stable and module is not None:
+                    trial.errors = _numeric(module.errors(out))
+                trials.append(trial)
+                yield trial
+
+
+def summarise(trials, tolerance: float = 1.5) -> list[str]:
+    lines = []
+    for label in dict.fromkeys(t.variant for t in trials):
+        ts = [t for t in trials if t.variant == label]
+        stable = [t.value for t in ts if t.stable]
+        base = next((t.errors for t in ts if t.stable and t.errors), None)
+        accurate = [t.value for t in ts if t.stable and base is not None and all(
+            t.errors.get(k, math.inf) <= tolerance * max(v, 1e-300) for k, v in base.items())]
+        first_bad = next((t for t in ts if not t.stable), None)
+        line = f"{label}: largest stable factor {max(stable) if stable else 'none'}"
+        if base is not None:
+            line += f"; largest accurate (errors within {tolerance:g}x of the smallest factor's) {max(accurate) if accurate else 'none'}"
+        if first_bad is not None:
+            line += f"; first failure at {first_bad.value:g}: {first_bad.message}"
+        lines.append(line)
+    return lines

@@ -1,0 +1,23 @@
+from click.testing import CliRunner
+
+from quanta.cli import main
+
+
+def test_stability_command_finds_the_limit(tmp_path):
+    """Shock tube at a coarse resolution: factor 1 is stable and accurate, factor 8 blows up."""
+    result = CliRunner().invoke(main, [
+        "stability", "examples/shock_tube/scene.toml", "--factors", "1,8",
+        "--compare", "examples/shock_tube/compare.py",
+        "--set", "fluid.gas.fill.spacing=0.005", "--set", "run.end_time=0.05"])
+    assert result.exit_code == 0, result.output
+    out = result.output
+    assert "stable; rho" in out and "numerical blow-up at step" in out
+    assert "as given: largest stable factor 1.0; largest accurate" in out
+
+
+def test_stability_sweep_of_a_key(tmp_path):
+    result = CliRunner().invoke(main, [
+        "stability", "examples/shock_tube/scene.toml", "--sweep", "time_step.cfl=0.1,0.2",
+        "--set", "fluid.gas.fill.spacing=0.005", "--set", "run.end_time=0.02"])
+    assert result.exit_code == 0, result.output
+    assert "time_step.cfl" in result.output and "largest stable factor 0.2" in result.output
