@@ -44,3 +44,15 @@ def test_cavity_re1_coarse(tmp_path):
     e = compare.errors(out, fd_n=64)
     assert e["fd"] < 0.07, e  # measured 5.9 % at 20 x 20 (2.0 % at the default 40 x 40)
     compare.plot(out, tmp_path / "cavity.png", fd_n=64)
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("re,limit", [(100, 0.0125), (400, 0.025)])
+def test_cavity_default_resolution(tmp_path, re, limit):
+    """Full scenes (52 s and 140 s here): measured 0.93 % / 1.69 % (mean of the last frames)."""
+    from quanta.scene import load_scene
+    from quanta.simulation import Simulation
+
+    out = tmp_path / f"cavity{re}.h5"
+    Simulation(load_scene(compare.HERE / f"re{re}.toml", overrides=["run.progress=false"])).run(output=out)
+    assert compare.errors(out, average_last=5)["ghia"] < limit

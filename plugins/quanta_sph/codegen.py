@@ -43,6 +43,21 @@ def limits(v, a, rho, e, kind, mat, eos_prm):
     return math.sqrt(vmax), cmax, math.sqrt(amax)
 '''
 
+#: the gather loop over the neighbours b of particle a (position xa, ya): every pass uses it
+NEIGHBOURS = '''\
+            for dcy in range(-1, 2):
+                for dcx in range(-1, 2):
+                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
+                    if nc < 0:
+                        continue
+                    for ib in range(cell_start[nc], cell_start[nc + 1]):
+                        rx = xa - x[ib, 0] - sx
+                        ry = ya - x[ib, 1] - sy
+                        r2 = rx * rx + ry * ry
+                        if r2 >= rc2 or ib == ia:
+                            continue
+'''
+
 WALL_A_RATE = '''\
                         if ka != 0:
                             if kb != 0:
@@ -70,18 +85,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
             ya = x[ia, 1]
             s = m[ia] * w0
             nrm = m[ia] / rho[ia] * w0
-            for dcy in range(-1, 2):
-                for dcx in range(-1, 2):
-                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
-                    if nc < 0:
-                        continue
-                    for ib in range(cell_start[nc], cell_start[nc + 1]):
-                        rx = xa - x[ib, 0] - sx
-                        ry = ya - x[ib, 1] - sy
-                        r2 = rx * rx + ry * ry
-                        if r2 >= rc2 or ib == ia:
-                            continue
-                        kb = kind[ib]
+{NEIGHBOURS}                        kb = kind[ib]
                         if kb != 0 and evolves[kb] == 0:
                             continue
                         w = kernel_W(math.sqrt(r2), h)
@@ -120,18 +124,7 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
             shx = 0.0
             shy = 0.0
             dvs = 0.0
-            for dcy in range(-1, 2):
-                for dcx in range(-1, 2):
-                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
-                    if nc < 0:
-                        continue
-                    for ib in range(cell_start[nc], cell_start[nc + 1]):
-                        rx = xa - x[ib, 0] - sx
-                        ry = ya - x[ib, 1] - sy
-                        r2 = rx * rx + ry * ry
-                        if r2 >= rc2 or ib == ia:
-                            continue
-                        kb = kind[ib]
+{NEIGHBOURS}                        kb = kind[ib]
 {WALL_A}                        r = math.sqrt(r2)
                         F = kernel_F(r, h)
                         mb = m[ib]
@@ -293,12 +286,13 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     tail = tail.replace("{XSPH_STORE}", "                dvx[ia, 0] = xsx\n                dvx[ia, 1] = xsy\n" if xsph is not None else "")
     body.append(tail)
     source = "".join(body)
+    source = source.replace("{NEIGHBOURS}", NEIGHBOURS)
     sound = any(getattr(c, "needs_sound_speed", False) for c in (viscosity, heat) if c is not None)
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
     if not rate:
         source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
     if not rate or getattr(density.params, "shepard_every", 0):
-        source = DENSITY_SUM + source
+        source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
     source = HEADER.format(imports="\n".join(imports)) + eos_src + source

@@ -37,6 +37,14 @@ FIELDS = {
     "wall_normal": FieldSpec("wall_normal", (2,), np.float64, "wall normal into the fluid (-)"),
     "wall_depth": FieldSpec("wall_depth", (), np.float64, "distance behind the wall surface (m)"),
 }
+#: optional [sph] slots: runtime attribute, slot key, what is left out without it
+OPTIONAL_SLOTS = (
+    ("viscosity", "viscosity", "viscosity term"),
+    ("xsph", "velocity_correction", "velocity correction (XSPH)"),
+    ("shifting", "shifting", "particle shifting"),
+    ("energy", "energy", "energy equation and e, de fields"),
+    ("heat", "heat", "artificial heat"),
+)
 _EMPTY2 = np.zeros((1, 2))
 _EMPTY1 = np.zeros(1)
 
@@ -301,18 +309,11 @@ class SPHRuntime:
         out = []
         if not any(self.per):
             out.append(Skipped("sph", "periodic_wrap", "no periodic axis in [domain].periodic"))
-        if self.viscosity is None:
-            out.append(Skipped("sph", "viscosity term", "no [sph].viscosity named"))
+        for attr, slot, what in OPTIONAL_SLOTS:
+            if getattr(self, attr) is None:
+                out.append(Skipped("sph", what, f"no [sph].{slot} named"))
         if self.body_force is None:
             out.append(Skipped("sph", "body force", "no [body_force], or its acceleration is zero"))
-        if self.xsph is None:
-            out.append(Skipped("sph", "velocity correction (XSPH)", "no [sph].velocity_correction named"))
-        if self.shifting is None:
-            out.append(Skipped("sph", "particle shifting", "no [sph].shifting named"))
-        if self.energy is None:
-            out.append(Skipped("sph", "energy equation and e, de fields", "no [sph].energy named (the EOS does not depend on e)"))
-        if self.heat is None:
-            out.append(Skipped("sph", "artificial heat", "no [sph].heat named"))
         if not self.wall_models:
             out.append(Skipped("sph", "wall terms", "no [[wall]] sets"))
         if not self.needs_geometry:
@@ -333,16 +334,8 @@ class SPHRuntime:
 
     def components_used(self):
         used = [("phase", "sph"), ("kernel", self.kernel.name), ("density", self.density.name), ("eos", self.eos.name)]
-        if self.viscosity is not None:
-            used.append(("viscosity", self.viscosity.name))
-        if self.xsph is not None:
-            used.append(("velocity_correction", self.xsph.name))
-        if self.energy is not None:
-            used.append(("energy", self.energy.name))
-        if self.heat is not None:
-            used.append(("heat", self.heat.name))
-        if self.shifting is not None:
-            used.append(("shifting", self.shifting.name))
+        used += [(getattr(self, attr).role, getattr(self, attr).name) for attr, _, _ in OPTIONAL_SLOTS
+                 if getattr(self, attr) is not None]
         used += [("wall", m.name) for m in self.wall_models]
         if self.body_force is not None:
             used.append(("body_force", self.body_force.name))
