@@ -14,10 +14,9 @@ import signal
 import threading
 import time as _time
 from dataclasses import dataclass
-from pathlib import Path
 
 from . import __version__
-from .errors import QuantaError, SimulationError
+from .errors import SimulationError
 from .plan import Plan
 from .scene import Scene
 from .triggers import AnyOf, AtTimes, EverySteps, EveryTime
@@ -233,4 +232,4 @@ def run_scene(path, output=None, overrides=(), progress=None, registry=None) -> 
     return Simulation(scene).run(output=output, progress=progress)
 
 
-__all__ = ["Simulation", "RunResult", "run_scene", "QuantaError", "Path"]
+__all__ = ["Simulation", "RunResult", "run_scene"]

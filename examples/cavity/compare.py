@@ -65,10 +65,9 @@ def fd_reference(re, n=128):
 
     path = cache_dir().parent / f"cavity_fd_re{re:g}_n{n}.npz"
     if path.exists():
-        d = np.load(path)
-        sol = type("FD", (), {})()
         from quanta_sph.cavity_fd import CavitySolution
 
+        d = np.load(path)
         sol = CavitySolution(n, re, d["x"], d["psi"], d["omega"], d["u"], d["v"], int(d["steps"]), float(d["residual"]))
     else:
         sol = solve_cavity(re, n)

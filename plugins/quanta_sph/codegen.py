@@ -221,10 +221,6 @@ RATES_TAIL = '''\
 '''
 
 
-def _ref(cls) -> str:
-    return f"{cls.__module__}:{cls.__qualname__}"
-
-
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
              heat=None, shifting=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.

@@ -6,7 +6,6 @@ overlaps and lattice/period mismatches are reported before anything runs.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Annotated, Any, Literal
 
