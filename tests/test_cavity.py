@@ -47,9 +47,9 @@ def test_cavity_re1_coarse(tmp_path):
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("re,limit", [(100, 0.0125), (400, 0.025)])
+@pytest.mark.parametrize("re,limit", [(100, 0.01), (400, 0.025)])
 def test_cavity_default_resolution(tmp_path, re, limit):
-    """Full scenes (52 s and 140 s here): measured 0.93 % / 1.69 % (mean of the last frames)."""
+    """Full scenes (110 s and 140 s here): measured 0.55 % / 1.69 % (mean of the last frames)."""
     from quanta.scene import load_scene
     from quanta.simulation import Simulation
 
