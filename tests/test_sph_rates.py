@@ -131,3 +131,46 @@ def test_free_slip_channel_is_a_plug_flow(channel_toml, write_scene):
     st = sim.phases[0].store
     u = st["v"][st["kind"] == 0]
     assert np.allclose(u[:, 0], 2.0e-4 * 0.02, rtol=1e-6) and np.abs(u[:, 1]).max() < 1e-12
+
+
+def test_adami_walls_hold_a_hydrostatic_column(write_scene):
+    """A water column at rest under gravity starts in equilibrium with extrapolated wall pressure."""
+    from quanta.scene import load_scene
+
+    text = """
+    [run]
+    end_time = 0.05
+    progress = false
+    [domain]
+    box = [[-0.2, 1.2], [-0.2, 0.7]]
+    [body_force]
+    acceleration = [0.0, -9.81]
+    [time_step]
+    cfl = 0.1
+    [sph]
+    kernel = { name = "wendland_c2" }
+    h_over_dx = 2.0
+    eos = { name = "tait", c0 = 20.0 }
+    viscosity = { name = "artificial", alpha = 0.05, beta = 0.0 }
+    [[fluid]]
+    name = "water"
+    rho0 = 1000.0
+    fill = { rectangle = [[0.0, 1.0], [0.0, 0.5]], spacing = 0.05 }
+    pressure = "1000*9.81*(0.5 - y)"
+    [[wall]]
+    name = "tank"
+    model = { name = "adami" }
+    box = { inner = [[0.0, 1.0], [0.0, 0.5]], sides = ["left", "right", "bottom"] }
+    layers = 4
+    """
+    sim = Simulation(load_scene(write_scene(text)))
+    ph = sim.phases[0]
+    ph.prime()
+    st = ph.store
+    fl = st["kind"] == 0
+    interior = fl & (st["x"][:, 1] > 0.1) & (st["x"][:, 1] < 0.35) & (np.abs(st["x"][:, 0] - 0.5) < 0.3)
+    assert np.abs(st["a"][interior, 1]).max() < 0.05 * 9.81
+    walls = st["kind"] != 0
+    assert st["p"][walls].max() > 0.9 * 1000 * 9.81 * 0.5  # the bottom wall carries the column's weight
+    sim.run(progress=False)
+    assert np.abs(st["v"][st["kind"] == 0]).max() < 0.05

@@ -58,6 +58,50 @@ NEIGHBOURS = '''\
                             continue
 '''
 
+WALL_EXTRAPOLATE = '''
+@njit(parallel=True, fastmath=True, cache=True)
+def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
+                     eos_prm, bf_prm, vt):
+    """Wall particles of extrapolating models take pressure, density and velocity from their
+    fluid neighbours (Adami, Hu & Adams 2012):
+    p_w = (sum_f p_f W + g . sum_f rho_f (x_w - x_f) W) / sum_f W, rho_w = rho(p_w), vt_w = 2 v_w - sum_f v_f W / sum_f W."""
+    for c in prange(ncx * ncy):
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+            ka = kind[ia]
+            if extrap[ka] == 0:
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+{GRAVITY}            sw = 0.0
+            sp = 0.0
+            srx = 0.0
+            sry = 0.0
+            svx = 0.0
+            svy = 0.0
+{NEIGHBOURS}                        if kind[ib] != 0:
+                            continue
+                        w = kernel_W(math.sqrt(r2), h)
+                        sw += w
+                        sp += p[ib] * w
+                        srx += rho[ib] * rx * w
+                        sry += rho[ib] * ry * w
+                        svx += v[ib, 0] * w
+                        svy += v[ib, 1] * w
+            if sw > 0.0:
+                pw = (sp + gx * srx + gy * sry) / sw
+                if set_prm[setx[ia]][0] > 0.5:  # clamp: no suction below the reference pressure
+                    pw = max(pw, eos_pressure(eos_prm[mat[ia]][0], {EA}, eos_prm[mat[ia]]))
+                p[ia] = pw
+                rho[ia] = eos_density(pw, {EA}, eos_prm[mat[ia]])
+                vt[ia, 0] = 2.0 * v[ia, 0] - svx / sw
+                vt[ia, 1] = 2.0 * v[ia, 1] - svy / sw
+            else:
+                vt[ia, 0] = v[ia, 0]
+                vt[ia, 1] = v[ia, 1]
+'''
+
 WALL_A_RATE = '''\
                         if ka != 0:
                             if kb != 0:
@@ -70,7 +114,7 @@ WALL_A_RATE = '''\
 
 DENSITY_SUM = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, kind, evolves, shepard, out):
+def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, kind, in_sums, shepard, out):
     """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included);
     with shepard, divided by sum_b (m_b / rho_b) W_ab.  Wall particles keep their density."""
     w0 = kernel_W(0.0, h)
@@ -86,7 +130,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
             s = m[ia] * w0
             nrm = m[ia] / rho[ia] * w0
 {NEIGHBOURS}                        kb = kind[ib]
-                        if kb != 0 and evolves[kb] == 0:
+                        if kb != 0 and in_sums[kb] == 0:
                             continue
                         w = kernel_W(math.sqrt(r2), h)
                         s += m[ib] * w
@@ -97,7 +141,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, acc, drho, dvx, de, divv_out, dr):
+          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, drho, dvx, de, divv_out, dr):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -194,7 +238,7 @@ WALL_NO_PRESSURE = '''\
                             rhob = rhoa
 '''
 WALL_VISC = '''\
-                            wvx, wvy = wall{k}_velocity(vxa, vya, v[ib, 0], v[ib, 1], {geom}, rx, ry, set_prm[setx[ib]])
+                            wvx, wvy = wall{k}_velocity(vxa, vya, {vb}[ib, 0], {vb}[ib, 1], {geom}, rx, ry, set_prm[setx[ib]])
                             fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mua, {{CA}}, {{CA}}, rx, ry, r2, F, vxa - wvx, vya - wvy, h, visc_prm)
                             axs += fvx
                             ays += fvy
@@ -241,7 +285,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     use(type(kernel), "_kernel", [("F", "kernel_F"), ("W", "kernel_W")])
     if rate:
         use(type(density), "_density", [("rate", "density_rate")])
-    use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed")])
+    use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed"), ("density", "eos_density")])
     if viscosity is not None:
         use(type(viscosity), "_visc", [("accel", "visc_accel")])
     seen = {}
@@ -273,7 +317,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         body.append(WALL_PRESSURE.replace("{SHIFT}", shift) if model.in_pressure else WALL_NO_PRESSURE)
         if viscosity is not None:
             geom = "wn[ib, 0], wn[ib, 1], wd[ib]" if model.needs_geometry else "0.0, 0.0, 0.0"
-            body.append(WALL_VISC.format(k=k, geom=geom))
+            body.append(WALL_VISC.format(k=k, geom=geom, vb="vt" if model.extrapolates else "v"))
         if model.has_force:
             body.append(WALL_FORCE.format(k=k))
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force is not None else "")
@@ -287,6 +331,11 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
     if not rate:
         source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
+    if any(m.extrapolates for m in wall_models):
+        gravity = ("            gx, gy = body_accel(xa, ya, bf_prm)\n" if body_force is not None
+                   else "            gx = 0.0\n            gy = 0.0\n")
+        source = (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity)
+                  .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
     if not rate or getattr(density.params, "shepard_every", 0):
         source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")

@@ -11,12 +11,12 @@ from .forces import UniformBodyForce
 from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
 from .phase import SPHPhase
 from .viscosity import XSPH, Artificial, Laminar, Shifting
-from .walls import FreeSlipWall, MorrisWall, RepulsiveWall
+from .walls import AdamiWall, FreeSlipWall, MorrisWall, RepulsiveWall
 
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall,
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall, AdamiWall,
             UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat]
 
 

@@ -27,6 +27,7 @@ FIELDS = {
     "cs": FieldSpec("cs", (), np.float64, "sound speed (m/s)"),
     "dv_xsph": FieldSpec("dv_xsph", (2,), np.float64, "XSPH velocity correction (m/s)"),
     "e": FieldSpec("e", (), np.float64, "specific internal energy (J/kg)"),
+    "v_wall": FieldSpec("v_wall", (2,), np.float64, "extrapolated wall velocity for the viscous term (m/s)"),
     "dr_shift": FieldSpec("dr_shift", (2,), np.float64, "particle shift applied at the next drift (m)"),
     "de": FieldSpec("de", (), np.float64, "rate of specific internal energy (W/kg)"),
     "divv": FieldSpec("divv", (), np.float64, "velocity divergence of the last rate evaluation (1/s)"),
@@ -99,10 +100,17 @@ class SPHRuntime:
             if key not in kind_of:
                 self.wall_models.append(ws.model)
                 kind_of[key] = len(self.wall_models)
-        self.evolves = np.zeros(len(self.wall_models) + 1, np.int32)
-        self.evolves[0] = 1
+        # per kind: takes part in the density sums / evolves its density / is extrapolated from the fluid
+        nk = len(self.wall_models) + 1
+        self.in_sums = np.zeros(nk, np.int32)
+        self.evolves = np.zeros(nk, np.int32)
+        self.extrap = np.zeros(nk, np.int32)
+        self.in_sums[0] = self.evolves[0] = 1
         for k, model in enumerate(self.wall_models, start=1):
-            self.evolves[k] = 1 if model.in_pressure else 0
+            self.in_sums[k] = 1 if model.in_pressure else 0
+            self.extrap[k] = 1 if model.extrapolates else 0
+            self.evolves[k] = 1 if model.in_pressure and not model.extrapolates else 0
+        self.extrapolating = bool(self.extrap.any())
         self.needs_geometry = any(m.needs_geometry for m in self.wall_models)
         self.summation = self.density.kind == "sum"
         self.shepard_every = int(getattr(self.density.params, "shepard_every", 0) or 0)
@@ -127,6 +135,8 @@ class SPHRuntime:
             st.add_field(FIELDS["de"])
         if self.shifting is not None:
             st.add_field(FIELDS["dr_shift"])
+        if self.extrapolating:
+            st.add_field(FIELDS["v_wall"])
         if self.heat is not None:
             st.add_field(FIELDS["divv"])
             self._divv_out = np.zeros(n)
@@ -179,7 +189,7 @@ class SPHRuntime:
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift")]
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall")]
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
                                 self.xsph, self.energy, self.heat, self.shifting)
@@ -218,7 +228,7 @@ class SPHRuntime:
         g = self.grid
         out = self._rho_spare if self._rho_spare is not None and len(self._rho_spare) == st.n else np.empty(st.n)
         self.mod.density_sum(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                             self.rc * self.rc, self.h, st["x"], st["rho"], st["m"], st["kind"], self.evolves,
+                             self.rc * self.rc, self.h, st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
                              shepard, out)
         self._rho_spare, st.arrays["rho"] = st.arrays["rho"], out
 
@@ -232,6 +242,15 @@ class SPHRuntime:
         self.mod.pressure(st["rho"], st["e"] if self.energy is not None else _EMPTY1, st["mat"], self.eos_prm, st["p"],
                           st["cs"] if self.needs_sound_speed else _EMPTY1)
 
+    def _wall_extrapolate(self, dt=0.0):
+        st = self.store
+        g = self.grid
+        self.mod.wall_extrapolate(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+                                  self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"],
+                                  st["e"] if self.energy is not None else _EMPTY1, st["kind"], st["mat"], st["set"],
+                                  self.set_prm, self.extrap,
+                                  self.eos_prm, self.bf_prm, st["v_wall"])
+
     def _rates(self, dt=0.0):
         st = self.store
         g = self.grid
@@ -242,7 +261,8 @@ class SPHRuntime:
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
-                       st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, self.shift_prm, st["a"], st["drho"],
+                       st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, self.shift_prm,
+                       st["v_wall"] if self.extrapolating else _EMPTY2, st["a"], st["drho"],
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
                        self._divv_out if self.heat is not None else _EMPTY1,
@@ -287,6 +307,10 @@ class SPHRuntime:
                              f"every {self.shepard_every} steps: rho = sum m_b W_ab / sum (m_b/rho_b) W_ab",
                              self._shepard_filter))
         out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
+        if self.extrapolating:
+            models = ", ".join(f"wall: {m.name}" for m in self.wall_models if m.extrapolates)
+            out.append(Stage("sph", "eos", "wall_extrapolation", [models],
+                             "wall p, rho and no-slip velocity from the fluid neighbours (Adami 2012)", self._wall_extrapolate))
         terms = ([] if self.summation else [names["density"]]) + ["pressure gradient"]
         terms += ([names["viscosity"]] if self.viscosity else []) + walls
         if self.energy is not None:
@@ -349,6 +373,8 @@ class SPHRuntime:
         if self.summation:
             self._density_sum()
         self._pressure()
+        if self.extrapolating:
+            self._wall_extrapolate()
         self._rates()
         self._save_snapshot(0, 0.0)
 

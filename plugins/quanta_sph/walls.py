@@ -12,7 +12,10 @@ A wall component declares
 * ``force(rx, ry, r, h, prm)`` (``@njit``, only where ``has_force``): an extra
   acceleration of a;
 * ``set_params(info)``: its float64 parameter row, from its parameters and the scene
-  (``info``: spacing, c0, rho0 of the fluid it bounds, h).
+  (``info``: spacing, c0, rho0 of the fluid it bounds, h);
+* ``extrapolates``: instead of evolving, the wall particles' pressure, density and velocity
+  are extrapolated from their fluid neighbours every step (then ``velocity`` receives the
+  extrapolated velocity as the wall particle's).
 """
 from __future__ import annotations
 
@@ -30,6 +33,8 @@ class WallModel(Component):
     in_pressure: ClassVar[bool] = False
     needs_geometry: ClassVar[bool] = False
     has_force: ClassVar[bool] = False
+    #: pressure, density and velocity extrapolated from the fluid each step (instead of evolved)
+    extrapolates: ClassVar[bool] = False
 
     def set_params(self, info: dict) -> np.ndarray:
         return np.zeros(1)
@@ -138,3 +143,33 @@ class FreeSlipWall(WallModel):
     in_pressure = True
     needs_geometry = True
     velocity = staticmethod(free_slip_velocity)
+
+
+# ---- Adami, Hu & Adams (2012): generalised wall boundary condition ----------------------
+
+
+@njit(cache=True, fastmath=True)
+def adami_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
+    return vxb, vyb  # the extrapolated no-slip velocity 2 v_w - <v_f>
+
+
+class AdamiParams(Params):
+    clamp_negative: bool = Field(True, description="keep the wall pressure at or above the EOS reference pressure "
+                                                   "(no suction near free surfaces)")
+
+
+class AdamiWall(WallModel):
+    """Generalised wall (Adami, Hu & Adams 2012): wall particles get p_w = (sum p_f W + g . sum rho_f r_wf W) / sum W,
+    rho_w = rho(p_w) and, for the viscous term, the no-slip velocity 2 v_w - sum v_f W / sum W, from their fluid
+    neighbours every step; balances hydrostatic pressure without penetration."""
+
+    name = "adami"
+    summary = "generalised wall boundary condition with extrapolated pressure (Adami, Hu & Adams 2012)"
+    Params = AdamiParams
+    in_pressure = True
+    extrapolates = True
+    examples = [{}, {"clamp_negative": False}]
+    velocity = staticmethod(adami_velocity)
+
+    def set_params(self, info):
+        return np.array([1.0 if self.params.clamp_negative else 0.0])
