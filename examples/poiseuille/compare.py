@@ -94,28 +94,39 @@ def report(path) -> bool:
     return ok
 
 
-def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5)):
+CHOICES = {
+    "continuity": [],
+    "summation": ['sph.density={name="summation"}'],
+}
+
+
+def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5), choices=None):
     from quanta.scene import load_scene
     from quanta.simulation import Simulation
 
     outdir.mkdir(parents=True, exist_ok=True)
+    choices = choices or {"continuity": []}
     rows = []
-    for dx in spacings:
-        out = outdir / f"poiseuille_dx{dx:.3g}.h5"
-        sc = load_scene(SCENE, overrides=[f"fluid.water.fill.spacing={dx}", "run.progress=false"])
-        t0 = time.perf_counter()
-        sim = Simulation(sc)
-        res = sim.run(output=out, progress=False)
-        wall = time.perf_counter() - t0
-        n = sim.phases[0].store.n
-        errs = errors(out)
-        rows.append((dx, n, res.steps, wall, errs))
-        print(f"dx = {dx:.3g} m done: {n} particles, {res.steps} steps, {wall:.1f} s", flush=True)
+    for label, extra in choices.items():
+        for dx in spacings:
+            out = outdir / f"poiseuille_{label}_dx{dx:.3g}.h5"
+            sc = load_scene(SCENE, overrides=extra + [f"fluid.water.fill.spacing={dx}", "run.progress=false"])
+            t0 = time.perf_counter()
+            sim = Simulation(sc)
+            res = sim.run(output=out, progress=False)
+            wall = time.perf_counter() - t0
+            n = sim.phases[0].store.n
+            errs = errors(out)
+            rows.append((label, dx, n, res.steps, wall, errs))
+            print(f"{label}, dx = {dx:.3g} m done: {n} particles, {res.steps} steps, {wall:.1f} s", flush=True)
     keys = list(TIMES) + ["steady"]
     print()
-    print(f"{'dx (m)':>9} {'particles':>9} {'steps':>7} {'wall (s)':>9} " + " ".join(f"{('t=' + str(k)) if k != 'steady' else 'steady':>10}" for k in keys))
-    for dx, n, steps, wall, errs in rows:
-        print(f"{dx:9.3g} {n:9d} {steps:7d} {wall:9.2f} " + " ".join(f"{errs[k][1]:10.3%}" if k in errs else f"{'-':>10}" for k in keys))
+    print(f"{'density':>11} {'dx (m)':>9} {'particles':>9} {'steps':>7} {'wall (s)':>9} "
+          + " ".join(f"{('t=' + str(k)) if k != 'steady' else 'steady':>10}" for k in keys))
+    for label, dx, n, steps, wall, errs in rows:
+        print(f"{label:>11} {dx:9.3g} {n:9d} {steps:7d} {wall:9.2f} "
+              + " ".join(f"{errs[k][1]:10.3%}" if k in errs else f"{'-':>10}" for k in keys))
+    rows = [r[1:] for r in rows if r[0] == next(iter(choices))]
     try:
         import matplotlib
 
@@ -141,10 +152,11 @@ def main(argv=None):
     ap.add_argument("run", nargs="?", help="run file written by quanta run examples/poiseuille/scene.toml")
     ap.add_argument("-o", "--output", help="PNG to write (default: next to the run file)")
     ap.add_argument("--convergence", action="store_true", help="run three resolutions and print errors with run times")
+    ap.add_argument("--choices", action="store_true", help="with --convergence: also summation density (run time vs error)")
     ap.add_argument("--outdir", default="poiseuille_convergence", help="where the convergence runs go")
     args = ap.parse_args(argv)
     if args.convergence:
-        convergence(Path(args.outdir))
+        convergence(Path(args.outdir), choices=CHOICES if args.choices else None)
         return 0
     if not args.run:
         ap.error("give a run file, or --convergence")
