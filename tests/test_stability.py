@@ -21,3 +21,18 @@ def test_stability_sweep_of_a_key(tmp_path):
         "--set", "fluid.gas.fill.spacing=0.005", "--set", "run.end_time=0.02"])
     assert result.exit_code == 0, result.output
     assert "time_step.cfl" in result.output and "largest stable factor 0.2" in result.output
+
+
+def test_run_study_records_runs_and_failures(tmp_path):
+    from quanta.bench.study import Case, run_study
+
+    cases = [Case("ok", ["fluid.gas.fill.spacing=0.005", "run.end_time=0.02"], {"dx": 0.005}),
+             Case("too big a step", ["fluid.gas.fill.spacing=0.005", "run.end_time=0.05", "time_step.fixed=0.01"]),
+             Case("refused", ["fluid.gas.fill.spacing=-1"])]
+    lines = []
+    done = run_study("examples/shock_tube/scene.toml", cases, tmp_path, errors=lambda p: {"frames": 1.0},
+                     report=lines.append)
+    assert [o.stable for o in done] == [True, False, False]
+    assert done[0].errors == {"frames": 1.0} and done[0].steps > 0 and done[0].particles == 3200
+    assert "numerical blow-up" in done[1].message and done[2].message.startswith("refused:")
+    assert len(lines) == 3 and lines[0].startswith("ok: 3200 particles")

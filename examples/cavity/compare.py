@@ -166,21 +166,12 @@ CHOICES = {
 
 
 def study(outdir: Path, scene=HERE / "re100.toml", spacings=(1 / 20, 1 / 30, 1 / 40)):
-    from quanta.scene import load_scene
-    from quanta.simulation import Simulation
+    from quanta.bench.study import Case, run_study
 
-    outdir.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for label, overrides in CHOICES.items():
-        for dx in spacings:
-            out = outdir / f"cavity_{label.split(',')[0]}_n{round(1 / dx)}.h5"
-            sc = load_scene(scene, overrides=overrides + [f"fluid.fluid.fill.spacing={dx}", "run.progress=false"])
-            t0 = time.perf_counter()
-            sim = Simulation(sc)
-            res = sim.run(output=out, progress=False)
-            wall = time.perf_counter() - t0
-            rows.append((label, round(1 / dx), sim.phases[0].store.n, res.steps, wall, errors(out)))
-            print(f"{label}, {round(1 / dx)}^2: {wall:.1f} s", flush=True)
+    cases = [Case(label, overrides + [f"fluid.fluid.fill.spacing={dx}"], {"n": round(1 / dx)})
+             for label, overrides in CHOICES.items() for dx in spacings]
+    done = run_study(scene, cases, outdir, errors=errors)
+    rows = [(o.case.label, o.case.meta["n"], o.particles, o.steps, o.wall, o.errors) for o in done]
     print()
     print(f"{'components':<26} {'fluid':>7} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'RMS vs Ghia':>11} {'RMS vs FD':>10}")
     for label, n, N, steps, wall, e in rows:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -101,24 +100,13 @@ CHOICES = {
 
 
 def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5), choices=None):
-    from quanta.scene import load_scene
-    from quanta.simulation import Simulation
+    from quanta.bench.study import Case, run_study
 
-    outdir.mkdir(parents=True, exist_ok=True)
     choices = choices or {"continuity": []}
-    rows = []
-    for label, extra in choices.items():
-        for dx in spacings:
-            out = outdir / f"poiseuille_{label}_dx{dx:.3g}.h5"
-            sc = load_scene(SCENE, overrides=extra + [f"fluid.water.fill.spacing={dx}", "run.progress=false"])
-            t0 = time.perf_counter()
-            sim = Simulation(sc)
-            res = sim.run(output=out, progress=False)
-            wall = time.perf_counter() - t0
-            n = sim.phases[0].store.n
-            errs = errors(out)
-            rows.append((label, dx, n, res.steps, wall, errs))
-            print(f"{label}, dx = {dx:.3g} m done: {n} particles, {res.steps} steps, {wall:.1f} s", flush=True)
+    cases = [Case(label, extra + [f"fluid.water.fill.spacing={dx}"], {"dx": dx})
+             for label, extra in choices.items() for dx in spacings]
+    done = run_study(SCENE, cases, outdir, errors=errors)
+    rows = [(o.case.label, o.case.meta["dx"], o.particles, o.steps, o.wall, o.errors) for o in done]
     keys = list(TIMES) + ["steady"]
     print()
     print(f"{'density':>11} {'dx (m)':>9} {'particles':>9} {'steps':>7} {'wall (s)':>9} "

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -76,21 +75,12 @@ CHOICES = {
 
 
 def study(outdir: Path, spacings=(0.005, 0.0025, 0.00125)):
-    from quanta.scene import load_scene
-    from quanta.simulation import Simulation
+    from quanta.bench.study import Case, run_study
 
-    outdir.mkdir(parents=True, exist_ok=True)
-    rows = []
-    for label, overrides in CHOICES.items():
-        for dx in spacings:
-            out = outdir / f"shock_{label.split(',')[0]}_dx{dx:g}.h5"
-            sc = load_scene(SCENE, overrides=overrides + [f"fluid.gas.fill.spacing={dx}", "run.progress=false"])
-            t0 = time.perf_counter()
-            sim = Simulation(sc)
-            res = sim.run(output=out, progress=False)
-            wall = time.perf_counter() - t0
-            rows.append((label, dx, sim.phases[0].store.n, res.steps, wall, errors(out)))
-            print(f"{label}, dx = {dx:g}: {wall:.1f} s", flush=True)
+    cases = [Case(label, overrides + [f"fluid.gas.fill.spacing={dx}"], {"dx": dx})
+             for label, overrides in CHOICES.items() for dx in spacings]
+    done = run_study(SCENE, cases, outdir, errors=errors)
+    rows = [(o.case.label, o.case.meta["dx"], o.particles, o.steps, o.wall, o.errors) for o in done]
     print()
     print(f"{'components':<26} {'dx':>8} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'L1 rho':>8} {'L1 u':>8} {'L1 p':>8}")
     for label, dx, n, steps, wall, e in rows:

@@ -13,11 +13,10 @@ from __future__ import annotations
 import importlib.util
 import math
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import QuantaError, SimulationError
+from ..errors import QuantaError
 
 
 @dataclass
@@ -50,43 +49,25 @@ def _numeric(errors: dict) -> dict:
             if isinstance(v, (int, float)) and k not in ("t", "re") and math.isfinite(float(v))}
 
 
-def run_trials(scene, values, variants=None, sweep_key=None, compare=None, overrides=(), base_time_step=None):
-    """Run every (variant, value); returns the list of :class:`Trial`."""
+def run_trials(scene, values, variants=None, sweep_key=None, compare=None, overrides=()):
+    """Run every (variant, value); yields a :class:`Trial` per run."""
     from ..scene import load_scene
-    from ..simulation import Simulation
+    from .study import Case, run_case
 
     variants = variants or {"as given": []}
     module = load_compare(compare)
-    trials = []
     with tempfile.TemporaryDirectory() as tmp:
         for label, extra in variants.items():
-            base = load_scene(scene, overrides=list(overrides) + list(extra))
-            ts = base.core.time_step
-            for value in values:
+            ts = load_scene(scene, overrides=list(overrides) + list(extra)).core.time_step
+            for k, value in enumerate(values):
                 if sweep_key is None:
                     sets = [f"time_step.cfl={ts.cfl * value}", f"time_step.viscous={ts.viscous * value}",
                             f"time_step.force={ts.force * value}"]
                 else:
                     sets = [f"{sweep_key}={value}"]
-                trial = Trial(label, value)
-                out = Path(tmp) / f"trial_{len(trials)}.h5"
-                t0 = time.perf_counter()
-                try:
-                    sim = Simulation(load_scene(scene, overrides=list(overrides) + list(extra) + sets + ["run.progress=false"]))
-                    res = sim.run(output=out, progress=False)
-                    trial.steps = res.steps
-                except SimulationError as exc:
-                    trial.stable = False
-                    trial.message = str(exc).split(". Usual causes")[0]
-                    trial.steps = sim.step
-                except QuantaError as exc:
-                    trial.stable = False
-                    trial.message = f"refused: {exc}"
-                trial.wall = time.perf_counter() - t0
-                if trial.stable and module is not None:
-                    trial.errors = _numeric(module.errors(out))
-                trials.append(trial)
-                yield trial
+                case = Case(label, list(overrides) + list(extra) + sets)
+                o = run_case(scene, case, Path(tmp) / f"{label}_{k}.h5", module.errors if module else None)
+                yield Trial(label, value, o.steps, o.wall, o.stable, o.message, _numeric(o.errors))
 
 
 def summarise(trials, tolerance: float = 1.5) -> list[str]:
