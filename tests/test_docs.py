@@ -39,3 +39,9 @@ def test_readme_quick_start_paths_exist():
     ci = (ROOT / ".ci" / "run").read_text()
     test_cmd = next(line for line in readme.splitlines() if "pytest" in line and line.strip().startswith("pip install"))
     assert test_cmd.strip() in ci, "the CI script must run exactly the README's test command"
+
+
+def test_docs_index_links_every_component_page():
+    index = (DOCS / "index.md").read_text()
+    for page in (DOCS / "components").glob("*.md"):
+        assert f"components/{page.name}" in index, f"docs/index.md does not link {page.name}"
