@@ -33,6 +33,6 @@ def test_run_study_records_runs_and_failures(tmp_path):
     done = run_study("examples/shock_tube/scene.toml", cases, tmp_path, errors=lambda p: {"frames": 1.0},
                      report=lines.append)
     assert [o.stable for o in done] == [True, False, False]
-    assert done[0].errors == {"frames": 1.0} and done[0].steps > 0 and done[0].particles == 3200
+    assert done[0].errors == {"frames": 1.0} and done[0].steps > 0 and done[0].particles == 6400
     assert "numerical blow-up" in done[1].message and done[2].message.startswith("refused:")
-    assert len(lines) == 3 and lines[0].startswith("ok: 3200 particles")
+    assert len(lines) == 3 and lines[0].startswith("ok: 6400 particles")

@@ -43,7 +43,21 @@ def limits(v, a, rho, e, kind, mat, eos_prm):
     return math.sqrt(vmax), cmax, math.sqrt(amax)
 '''
 
-#: the gather loop over the neighbours b of particle a (position xa, ya): every pass uses it
+CUT_CONSTANT = '''\
+                        if r2 >= rc2 or ib == ia:
+                            continue
+                        hp = h
+'''
+CUT_VARIABLE = '''\
+                        if ib == ia:
+                            continue
+                        hp = 0.5 * (hh[ia] + hh[ib])
+                        if r2 >= {SUPPORT2} * hp * hp:
+                            continue
+'''
+
+#: the gather loop over the neighbours b of particle a (position xa, ya): every pass uses it;
+#: ``hp`` is the pair's smoothing length (constant, or the mean of the two particles' h)
 NEIGHBOURS = '''\
             for dcy in range(-1, 2):
                 for dcx in range(-1, 2):
@@ -54,13 +68,11 @@ NEIGHBOURS = '''\
                         rx = xa - x[ib, 0] - sx
                         ry = ya - x[ib, 1] - sy
                         r2 = rx * rx + ry * ry
-                        if r2 >= rc2 or ib == ia:
-                            continue
-'''
+{CUT}'''
 
 WALL_EXTRAPOLATE = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
+def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
                      eos_prm, bf_prm, vt):
     """Wall particles of extrapolating models take pressure, density and velocity from their
     fluid neighbours (Adami, Hu & Adams 2012):
@@ -82,7 +94,7 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, r
             svy = 0.0
 {NEIGHBOURS}                        if kind[ib] != 0:
                             continue
-                        w = kernel_W(math.sqrt(r2), h)
+                        w = kernel_W(math.sqrt(r2), hp)
                         sw += w
                         sp += p[ib] * w
                         srx += rho[ib] * rx * w
@@ -107,17 +119,16 @@ WALL_A_RATE = '''\
                             if kb != 0:
                                 continue
                             r = math.sqrt(r2)
-                            F = kernel_F(r, h)
+                            F = kernel_F(r, hp)
                             drs += density_rate(m[ib], rhoa, rho[ib], (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry, F)
                             continue
 '''
 
 DENSITY_SUM = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, kind, in_sums, shepard, out):
+def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, m, kind, in_sums, shepard, out):
     """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included);
     with shepard, divided by sum_b (m_b / rho_b) W_ab.  Wall particles keep their density."""
-    w0 = kernel_W(0.0, h)
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -127,12 +138,13 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
                 continue
             xa = x[ia, 0]
             ya = x[ia, 1]
+            w0 = kernel_W(0.0, {HA})
             s = m[ia] * w0
             nrm = m[ia] / rho[ia] * w0
 {NEIGHBOURS}                        kb = kind[ib]
                         if kb != 0 and in_sums[kb] == 0:
                             continue
-                        w = kernel_W(math.sqrt(r2), h)
+                        w = kernel_W(math.sqrt(r2), hp)
                         s += m[ib] * w
                         nrm += m[ib] / rho[ib] * w
             out[ia] = s / nrm if shepard else s
@@ -140,7 +152,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, rho, m, k
 
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
+def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
           mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, drho, dvx, de, divv_out, dr):
     for c in prange(ncx * ncy):
         cx = c % ncx
@@ -170,7 +182,7 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
             dvs = 0.0
 {NEIGHBOURS}                        kb = kind[ib]
 {WALL_A}                        r = math.sqrt(r2)
-                        F = kernel_F(r, h)
+                        F = kernel_F(r, hp)
                         mb = m[ib]
                         if kb == 0:
                             rhob = rho[ib]
@@ -183,12 +195,12 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, x, v, rho, p, cs, 
 {ENERGY_P}{XSPH}{SHIFT}'''
 
 SHIFT = '''\
-                            gs = shift_weight(mb, rhob, kernel_W(r, h), shift_prm) * F
+                            gs = shift_weight(mb, rhob, kernel_W(r, hp), shift_prm) * F
                             shx += gs * rx
                             shy += gs * ry
 '''
 SHIFT_STORE = '''\
-                dsx, dsy = shift_step(shx, shy, h, shift_prm)
+                dsx, dsy = shift_step(shx, shy, {HA}, shift_prm)
                 dr[ia, 0] = dsx
                 dr[ia, 1] = dsy
 '''
@@ -200,7 +212,7 @@ DIVV = '''\
                             dvs += mb * (vx * rx + vy * ry) * F
 '''
 HEAT = '''\
-                            des += heat_term(mb, rhoa, rhob, e[ia], e[ib], p[ia], p[ib], {CA}, {CB}, divv_in[ia], divv_in[ib], r2, F, h, heat_prm)
+                            des += heat_term(mb, rhoa, rhob, e[ia], e[ib], p[ia], p[ib], {CA}, {CB}, divv_in[ia], divv_in[ib], r2, F, hp, heat_prm)
 '''
 ENERGY_V = '''\
                             des -= 0.5 * (vx * fvx + vy * fvy)
@@ -213,13 +225,13 @@ DIVV_STORE = '''\
 '''
 
 XSPH = '''\
-                            fx = xsph_term(mb, rhoa, rhob, kernel_W(r, h), xsph_prm)
+                            fx = xsph_term(mb, rhoa, rhob, kernel_W(r, hp), xsph_prm)
                             xsx -= fx * vx
                             xsy -= fx * vy
 '''
 
 FLUID_VISC = '''\
-                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mu_mat[mat[ib]], {CA}, {CB}, rx, ry, r2, F, vx, vy, h, visc_prm)
+                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mu_mat[mat[ib]], {CA}, {CB}, rx, ry, r2, F, vx, vy, hp, visc_prm)
                             axs += fvx
                             ays += fvy
 {ENERGY_V}'''
@@ -239,12 +251,12 @@ WALL_NO_PRESSURE = '''\
 '''
 WALL_VISC = '''\
                             wvx, wvy = wall{k}_velocity(vxa, vya, {vb}[ib, 0], {vb}[ib, 1], {geom}, rx, ry, set_prm[setx[ib]])
-                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mua, {{CA}}, {{CA}}, rx, ry, r2, F, vxa - wvx, vya - wvy, h, visc_prm)
+                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mua, {{CA}}, {{CA}}, rx, ry, r2, F, vxa - wvx, vya - wvy, hp, visc_prm)
                             axs += fvx
                             ays += fvy
 '''
 WALL_FORCE = '''\
-                            fx, fy = wall{k}_force(rx, ry, r, h, set_prm[setx[ib]])
+                            fx, fy = wall{k}_force(rx, ry, r, hp, set_prm[setx[ib]])
                             axs += fx
                             ays += fy
 '''
@@ -266,7 +278,7 @@ RATES_TAIL = '''\
 
 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
-             heat=None, shifting=None) -> tuple[str, list]:
+             heat=None, shifting=None, variable_h=False) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
@@ -340,5 +352,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
+    cut = CUT_VARIABLE.replace("{SUPPORT2}", repr(float(kernel.support) ** 2)) if variable_h else CUT_CONSTANT
+    source = source.replace("{CUT}", cut).replace("{HA}", "hh[ia]" if variable_h else "h")
     source = HEADER.format(imports="\n".join(imports)) + eos_src + source
     return source, deps

@@ -128,10 +128,11 @@ class SPHTable(Params):
     energy: dict[str, Any] | None = Field(None, description='{name = "energy_equation"}; needed by an EOS of e (ideal_gas)')
     heat: dict[str, Any] | None = Field(None, description='artificial heat, e.g. {name = "monaghan1992"}; needs the energy equation')
     shifting: dict[str, Any] | None = Field(None, description='particle shifting, {name = "shifting", coefficient = 0.1}')
+    smoothing_length: dict[str, Any] | None = Field(None, description='smoothing-length evolution, {name = "density_scaled"}')
     h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
 
 
-SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction", "energy", "heat", "shifting")
+SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")
 
 
 @dataclass

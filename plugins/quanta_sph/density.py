@@ -6,7 +6,8 @@ density in its own gather pass before the EOS.
 """
 from __future__ import annotations
 
-from numba import njit
+import numpy as np
+from numba import njit, prange
 from pydantic import Field
 
 from quanta.component import Component, Params
@@ -47,3 +48,33 @@ class Summation(Component):
     name = "summation"
     summary = "summation density rho = sum m_b W_ab"
     kind = "sum"
+
+
+@njit(parallel=True, cache=True)
+def density_scaled_h(h, m, rho, kind, h0, h_over_dx, growth):
+    hmax = 0.0
+    for i in prange(h.shape[0]):
+        if kind[i] == 0:
+            hi = min(h_over_dx * np.sqrt(m[i] / rho[i]), growth * h0)
+            h[i] = hi
+            hmax = max(hmax, hi)
+    return hmax
+
+
+class DensityScaledParams(Params):
+    max_growth: float = Field(3.0, ge=1.0, description="h never exceeds this multiple of the initial h (-): bounds the cell size")
+
+
+class DensityScaledH(Component):
+    """Smoothing-length evolution (Benz 1990): h_a = h_over_dx (m_a / rho_a)^(1/2) in 2D, updated every
+    step after the density; a pair interacts with h_ab = (h_a + h_b) / 2. Wall particles keep h0."""
+
+    role = "smoothing_length"
+    name = "density_scaled"
+    summary = "smoothing length tied to the density, h = eta (m/rho)^(1/2) (Benz 1990)"
+    Params = DensityScaledParams
+    examples = [{}]
+
+    def update(self, h, m, rho, kind, h0, h_over_dx) -> float:
+        """Set h of the fluid particles in place; returns the largest."""
+        return float(density_scaled_h(h, m, rho, kind, h0, h_over_dx, self.params.max_growth))

@@ -4,7 +4,7 @@ from __future__ import annotations
 from quanta import hookimpl
 
 from .boundaries import Periodic
-from .density import Continuity, Summation
+from .density import Continuity, DensityScaledH, Summation
 from .energy import EnergyEquation, Monaghan1992Heat, Price2008Heat
 from .eos import IdealGas, Linear, Tait
 from .forces import UniformBodyForce
@@ -16,7 +16,7 @@ from .walls import AdamiWall, FreeSlipWall, MorrisWall, RepulsiveWall
 
 @hookimpl
 def quanta_components():
-    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall, AdamiWall,
+    return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, Summation, DensityScaledH, Tait, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall, AdamiWall,
             UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat]
 
 

@@ -27,6 +27,7 @@ FIELDS = {
     "cs": FieldSpec("cs", (), np.float64, "sound speed (m/s)"),
     "dv_xsph": FieldSpec("dv_xsph", (2,), np.float64, "XSPH velocity correction (m/s)"),
     "e": FieldSpec("e", (), np.float64, "specific internal energy (J/kg)"),
+    "h": FieldSpec("h", (), np.float64, "smoothing length (m)"),
     "v_wall": FieldSpec("v_wall", (2,), np.float64, "extrapolated wall velocity for the viscous term (m/s)"),
     "dr_shift": FieldSpec("dr_shift", (2,), np.float64, "particle shift applied at the next drift (m)"),
     "de": FieldSpec("de", (), np.float64, "rate of specific internal energy (W/kg)"),
@@ -45,6 +46,7 @@ OPTIONAL_SLOTS = (
     ("shifting", "shifting", "particle shifting"),
     ("energy", "energy", "energy equation and e, de fields"),
     ("heat", "heat", "artificial heat"),
+    ("smoothing", "smoothing_length", "smoothing-length evolution and h field"),
 )
 _EMPTY2 = np.zeros((1, 2))
 _EMPTY1 = np.zeros(1)
@@ -64,6 +66,7 @@ class SPHRuntime:
         self.heat = comps.get("heat")
         self.heat_prm = self.heat.prm() if self.heat is not None else _EMPTY1
         self.shifting = comps.get("shifting")
+        self.smoothing = comps.get("smoothing_length")
         self.xsph_prm = self.xsph.prm() if self.xsph is not None else _EMPTY1
         dx = cfg.spacing
         self.h = cfg.table.h_over_dx * dx
@@ -137,6 +140,8 @@ class SPHRuntime:
             st.add_field(FIELDS["dr_shift"])
         if self.extrapolating:
             st.add_field(FIELDS["v_wall"])
+        if self.smoothing is not None:
+            st.add_field(FIELDS["h"], value=self.h)
         if self.heat is not None:
             st.add_field(FIELDS["divv"])
             self._divv_out = np.zeros(n)
@@ -158,7 +163,8 @@ class SPHRuntime:
             st["kind"][sl] = 0
             st["set"][sl] = set_index
             st.sets.append(SetInfo(f.name, set_index, "fluid", ("x", "v", "rho", "p", "m", "id")
-                                   + (("e",) if self.energy is not None else ())))
+                                   + (("e",) if self.energy is not None else ())
+                                   + (("h",) if self.smoothing is not None else ())))
             self.set_prm_rows.append(np.zeros(1))
             set_index += 1
             i0 += len(xs)
@@ -192,7 +198,8 @@ class SPHRuntime:
         self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall")]
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
-                                self.xsph, self.energy, self.heat, self.shifting)
+                                self.xsph, self.energy, self.heat, self.shifting,
+                                variable_h=self.smoothing is not None)
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -228,7 +235,7 @@ class SPHRuntime:
         g = self.grid
         out = self._rho_spare if self._rho_spare is not None and len(self._rho_spare) == st.n else np.empty(st.n)
         self.mod.density_sum(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                             self.rc * self.rc, self.h, st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
+                             self.rc * self.rc, self.h, self._hh(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
                              shepard, out)
         self._rho_spare, st.arrays["rho"] = st.arrays["rho"], out
 
@@ -242,11 +249,30 @@ class SPHRuntime:
         self.mod.pressure(st["rho"], st["e"] if self.energy is not None else _EMPTY1, st["mat"], self.eos_prm, st["p"],
                           st["cs"] if self.needs_sound_speed else _EMPTY1)
 
+    def _hh(self):
+        return self.store["h"] if self.smoothing is not None else _EMPTY1
+
+    def _smoothing(self, dt=0.0):
+        """h_a from the density; a bigger grid (and a new cell sort) when the largest h outgrows it."""
+        st = self.store
+        hmax = self.smoothing.update(st["h"], st["m"], st["rho"], st["kind"], self.h, self.cfg.table.h_over_dx)
+        if self.kernel.support * hmax > self.rc:
+            rc = self.kernel.support * hmax * 1.1
+            for axis in range(2):
+                if self.per[axis] and self.length[axis] < 2.0 * rc:
+                    raise SimulationError(
+                        f"the smoothing length grew to h = {hmax:.4g} m: its support {rc:.4g} m needs a periodic length "
+                        f"of at least {2 * rc:.4g} m along {'xy'[axis]} (it is {self.length[axis]:.4g} m); widen "
+                        "[domain].box along that axis or lower [sph].smoothing_length.max_growth")
+            self.rc = rc
+            self.grid = CellGrid(self.scene.core.domain.box, self.rc, self.per)
+            self._neighbours()
+
     def _wall_extrapolate(self, dt=0.0):
         st = self.store
         g = self.grid
         self.mod.wall_extrapolate(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                                  self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"],
+                                  self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
                                   st["e"] if self.energy is not None else _EMPTY1, st["kind"], st["mat"], st["set"],
                                   self.set_prm, self.extrap,
                                   self.eos_prm, self.bf_prm, st["v_wall"])
@@ -257,7 +283,7 @@ class SPHRuntime:
         wn = st["wall_normal"] if self.needs_geometry else _EMPTY2
         wd = st["wall_depth"] if self.needs_geometry else _EMPTY1
         self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                       self.rc * self.rc, self.h, st["x"], st["v"], st["rho"], st["p"],
+                       self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
@@ -302,6 +328,9 @@ class SPHRuntime:
             out.append(Stage("sph", "density", "density_sum", [names["density"]],
                              "summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
                              self._density_sum))
+        if self.smoothing is not None:
+            out.append(Stage("sph", "density", "smoothing_length", [f"smoothing_length: {self.smoothing.name}"],
+                         "h_a = h_over_dx sqrt(m_a / rho_a); pairs use (h_a + h_b) / 2", self._smoothing))
         elif self.shepard_every:
             out.append(Stage("sph", "density", "shepard_filter", [names["density"]],
                              f"every {self.shepard_every} steps: rho = sum m_b W_ab / sum (m_b/rho_b) W_ab",
@@ -372,6 +401,8 @@ class SPHRuntime:
         self._neighbours()
         if self.summation:
             self._density_sum()
+        if self.smoothing is not None:
+            self._smoothing()
         self._pressure()
         if self.extrapolating:
             self._wall_extrapolate()
@@ -385,7 +416,7 @@ class SPHRuntime:
         st = self.store
         vmax, cmax, amax = self.mod.limits(st["v"], st["a"], st["rho"], st["e"] if self.energy is not None else _EMPTY1,
                                            st["kind"], st["mat"], self.eos_prm)
-        h = self.h
+        h = self.h if self.smoothing is None else float(st["h"][st["kind"] == 0].min())
         dt = ts.cfl * h / (cmax + vmax)
         numax = float(self.nu.max())
         if numax > 0:

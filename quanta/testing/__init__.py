@@ -17,6 +17,7 @@ SUITES = {
     "kernel": kernels,
     "eos": eos,
     "density": density,
+    "smoothing_length": SimpleNamespace(check_all=density.check_smoothing_length),
     "viscosity": viscosity,
     "velocity_correction": SimpleNamespace(check_all=viscosity.check_velocity_correction),
     "shifting": SimpleNamespace(check_all=viscosity.check_shifting),

@@ -35,3 +35,22 @@ def check_uniform_translation(density, registry=None) -> None:
 def check_all(density, registry=None) -> None:
     check_lattice_at_rest(density, registry)
     check_uniform_translation(density, registry)
+
+
+def check_smoothing_length(smoothing, registry=None) -> None:
+    """Smoothing-length evolution: a uniform lattice keeps h = h_over_dx dx; a compressed
+    particle gets a smaller h and an expanded one a larger h; pair forces still conserve momentum."""
+    params = smoothing.params.model_dump()
+    data = sph.box_scene(400, smoothing_length={"name": smoothing.name, **params}, density={"name": "summation"})
+    sim, ph = sph.build(data, registry)
+    st = ph.store
+    h0 = ph.h
+    # (summation density carries the kernel's lattice error, ~1e-4: h is uniform, and h0 to 1e-3)
+    assert np.allclose(st["h"], st["h"][0], rtol=1e-12) and np.allclose(st["h"], h0, rtol=1e-3), \
+        f"{smoothing.name}: a uniform lattice has h = {st['h'].min()}..{st['h'].max()}, not h0 = {h0}"
+    sph.stir(ph, seed=13, dx_frac=0.25, speed=0.1, drho=0.0)
+    h, rho = st["h"], st["rho"]
+    dense, sparse = np.argmax(rho), np.argmin(rho)
+    assert h[dense] < h[sparse], f"{smoothing.name}: h does not shrink where the density is higher"
+    ma = st["m"][:, None] * st["a"]
+    assert np.all(np.abs(ma.sum(axis=0)) < 1e-12 * np.abs(ma).sum()), f"{smoothing.name}: momentum not conserved"
