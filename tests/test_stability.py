@@ -36,3 +36,13 @@ def test_run_study_records_runs_and_failures(tmp_path):
     assert done[0].errors == {"frames": 1.0} and done[0].steps > 0 and done[0].particles == 6400
     assert "numerical blow-up" in done[1].message and done[2].message.startswith("refused:")
     assert len(lines) == 3 and lines[0].startswith("ok: 6400 particles")
+
+
+def test_run_time_vs_error_plot(tmp_path):
+    from quanta.bench.study import Case, Outcome, plot_run_time_vs_error
+
+    outs = [Outcome(Case(lbl, [], {"n": n}), tmp_path / "x.h5", wall=w, errors={"e": err})
+            for lbl, n, w, err in [("a", 20, 1.0, 0.1), ("a", 40, 4.0, 0.03), ("b", 20, 2.0, 0.2), ("b", 40, 6.0, 0.05)]]
+    png = plot_run_time_vs_error(outs, {"e": lambda e: e["e"]}, tmp_path / "p.png", "t", "err",
+                                 annotate=lambda o: str(o.case.meta["n"]))
+    assert png.read_bytes()[:4] == b"\x89PNG"

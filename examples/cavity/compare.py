@@ -166,7 +166,7 @@ CHOICES = {
 
 
 def study(outdir: Path, scene=HERE / "re100.toml", spacings=(1 / 20, 1 / 30, 1 / 40)):
-    from quanta.bench.study import Case, run_study
+    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
 
     cases = [Case(label, overrides + [f"fluid.fluid.fill.spacing={dx}"], {"n": round(1 / dx)})
              for label, overrides in CHOICES.items() for dx in spacings]
@@ -176,26 +176,11 @@ def study(outdir: Path, scene=HERE / "re100.toml", spacings=(1 / 20, 1 / 30, 1 /
     print(f"{'components':<26} {'fluid':>7} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'RMS vs Ghia':>11} {'RMS vs FD':>10}")
     for label, n, N, steps, wall, e in rows:
         print(f"{label:<26} {f'{n}x{n}':>7} {N:9d} {steps:6d} {wall:8.1f} {e.get('ghia', float('nan')):11.2%} {e['fd']:10.2%}")
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6, 4.5), dpi=120)
-        for label in CHOICES:
-            r = [row for row in rows if row[0] == label]
-            ax.loglog([x[4] for x in r], [x[5].get("ghia", x[5]["fd"]) for x in r], "o-", label=label)
-            for x in r:
-                ax.annotate(f"{x[1]}^2", (x[4], x[5].get("ghia", x[5]["fd"])), fontsize=7)
-        ax.set_xlabel("wall time (s, incl. compilation)")
-        ax.set_ylabel("RMS error / U (vs Ghia et al. 1982)")
-        ax.set_title("Lid-driven cavity, Re = 100: run time against error")
-        ax.legend(fontsize=8)
-        fig.savefig(outdir / "run_time_vs_error.png", bbox_inches="tight")
-        print(f"\nwrote {outdir / 'run_time_vs_error.png'}")
-    except ImportError:
-        pass
+    png = plot_run_time_vs_error(done, {"": lambda e: e.get("ghia", e["fd"])}, outdir / "run_time_vs_error.png",
+                                 "Lid-driven cavity, Re = 100: run time against error",
+                                 "RMS error / U (vs Ghia et al. 1982)", annotate=lambda o: f"{o.case.meta['n']}^2")
+    if png:
+        print(f"\nwrote {png}")
     return rows
 
 

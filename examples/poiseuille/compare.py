@@ -100,7 +100,7 @@ CHOICES = {
 
 
 def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5), choices=None):
-    from quanta.bench.study import Case, run_study
+    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
 
     choices = choices or {"continuity": []}
     cases = [Case(label, extra + [f"fluid.water.fill.spacing={dx}"], {"dx": dx})
@@ -114,26 +114,12 @@ def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5), choices=None):
     for label, dx, n, steps, wall, errs in rows:
         print(f"{label:>11} {dx:9.3g} {n:9d} {steps:7d} {wall:9.2f} "
               + " ".join(f"{errs[k][1]:10.3%}" if k in errs else f"{'-':>10}" for k in keys))
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=120)
-        for label, style in zip(choices, ("-", "--", ":")):
-            r = [row for row in rows if row[0] == label]
-            for k, color in zip(keys, ("C0", "C1", "C2", "C3")):
-                ax.loglog([x[4] for x in r], [x[5][k][1] for x in r], "o" + style, color=color,
-                          label=f"{label}: " + (f"t = {k} s" if k != "steady" else "steady"))
-        ax.set_xlabel("wall time (s, incl. compilation)")
-        ax.set_ylabel("relative L2 error of u")
-        ax.set_title("Poiseuille: run time against error (dx = " + ", ".join(f"{d:.3g}" for d in spacings) + " m)")
-        ax.legend(fontsize=6, ncol=2)
-        fig.savefig(outdir / "convergence.png", bbox_inches="tight")
-        print(f"\nwrote {outdir / 'convergence.png'}")
-    except ImportError:
-        pass
+    series = {(f"t = {k} s" if k != "steady" else "steady"): (lambda e, k=k: e[k][1]) for k in keys}
+    png = plot_run_time_vs_error(done, series, outdir / "convergence.png",
+                                 "Poiseuille: run time against error (dx = " + ", ".join(f"{d:.3g}" for d in spacings) + " m)",
+                                 "relative L2 error of u")
+    if png:
+        print(f"\nwrote {png}")
     return rows
 
 

@@ -75,7 +75,7 @@ CHOICES = {
 
 
 def study(outdir: Path, spacings=(0.005, 0.0025, 0.00125)):
-    from quanta.bench.study import Case, run_study
+    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
 
     cases = [Case(label, overrides + [f"fluid.gas.fill.spacing={dx}"], {"dx": dx})
              for label, overrides in CHOICES.items() for dx in spacings]
@@ -85,24 +85,10 @@ def study(outdir: Path, spacings=(0.005, 0.0025, 0.00125)):
     print(f"{'components':<26} {'dx':>8} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'L1 rho':>8} {'L1 u':>8} {'L1 p':>8}")
     for label, dx, n, steps, wall, e in rows:
         print(f"{label:<26} {dx:8.4g} {n:9d} {steps:6d} {wall:8.2f} {e['rho']:8.4f} {e['u']:8.4f} {e['p']:8.4f}")
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(6, 4.5), dpi=120)
-        for label in CHOICES:
-            r = [row for row in rows if row[0] == label]
-            ax.loglog([x[4] for x in r], [x[5]["rho"] for x in r], "o-", label=f"{label}: L1 rho")
-        ax.set_xlabel("wall time (s, incl. compilation)")
-        ax.set_ylabel("L1 error of density")
-        ax.set_title("Sod shock tube: run time against error")
-        ax.legend(fontsize=8)
-        fig.savefig(outdir / "run_time_vs_error.png", bbox_inches="tight")
-        print(f"\nwrote {outdir / 'run_time_vs_error.png'}")
-    except ImportError:
-        pass
+    png = plot_run_time_vs_error(done, {"L1 rho": lambda e: e["rho"]}, outdir / "run_time_vs_error.png",
+                                 "Sod shock tube: run time against error", "L1 error of density")
+    if png:
+        print(f"\nwrote {png}")
     return rows
 
 

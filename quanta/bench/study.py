@@ -72,3 +72,37 @@ def run_study(scene, cases, outdir, errors=None, report=print) -> list[Outcome]:
             state = "" if outcome.stable else f" ({outcome.message})"
             report(f"{case.label}: {outcome.particles} particles, {outcome.steps} steps, {outcome.wall:.1f} s{state}")
     return outcomes
+
+
+def plot_run_time_vs_error(outcomes, series, path, title, ylabel, annotate=None):
+    """Log-log plot of wall time against error, one line per (case label, series).
+
+    ``series`` maps a name to a function of an outcome's ``errors`` giving one number;
+    ``annotate(outcome)`` may label each point. Returns the PNG path, or None without matplotlib.
+    """
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    labels = list(dict.fromkeys(o.case.label for o in outcomes if o.stable))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=120)
+    for label, style in zip(labels, ("-", "--", ":", "-.")):
+        runs = [o for o in outcomes if o.stable and o.case.label == label]
+        for k, (name, value) in enumerate(series.items()):
+            ys = [value(o.errors) for o in runs]
+            ax.loglog([o.wall for o in runs], ys, "o" + style, color=f"C{k}",
+                      label=f"{label}: {name}" if name else label)
+            if annotate is not None:
+                for o, y in zip(runs, ys):
+                    ax.annotate(annotate(o), (o.wall, y), fontsize=7)
+    ax.set_xlabel("wall time (s, incl. compilation)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=6 if len(labels) * len(series) > 4 else 8, ncol=2 if len(labels) * len(series) > 4 else 1)
+    path = Path(path)
+    fig.savefig(path, bbox_inches="tight")
+    plt.close(fig)
+    return path
