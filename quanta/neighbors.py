@@ -50,6 +50,10 @@ class CellGrid:
         bin_particles(x, self.lo, self.inv_cell, self.n[0], self.n[1], self.cell_start, order)
         return order
 
+    def bin_into(self, x: np.ndarray, order: np.ndarray) -> None:
+        """Like :meth:`bin`, writing ``order`` into a given (n,) int64 array."""
+        bin_particles(x, self.lo, self.inv_cell, self.n[0], self.n[1], self.cell_start, order)
+
     def pairs(self, x: np.ndarray) -> np.ndarray:
         """All pairs (i < j) closer than ``radius`` (minimum image on periodic axes); (k, 2) int64.
 

@@ -6,6 +6,13 @@ stable step of all phases, cut to land on the next output time), run the stages 
 cycle order, check for blow-up, then let observers (the writer, the progress bar)
 act on their triggers.  Ctrl-C finishes the current step, writes the state and
 closes the file; a blow-up writes the last good state and stops with a message.
+
+A scene with a single phase that offers ``advance(t_until, max_steps, step)`` (whole
+steps in compiled code, never passing ``t_until``; returns ``(steps, last dt)``) runs
+in batches of up to :data:`BATCH_STEPS` steps between the loop's checks; the step
+that lands on an output time is then an ordinary one.  A phase may offer
+``finished()``: a message once it is done (e.g. a static problem at rest), which
+ends the run as completed.
 """
 from __future__ import annotations
 
@@ -31,6 +38,10 @@ class RunResult:
     frames: int
     output: str | None
     message: str = ""
+
+
+#: most steps a phase with a compiled ``advance`` runs between two checks of the loop
+BATCH_STEPS = 200
 
 
 class Simulation:
@@ -87,6 +98,13 @@ class Simulation:
             out.update(ph.layout())
         return out
 
+    def topologies(self) -> dict:
+        """Sets to show as something other than points (``"lines"``: consecutive row pairs)."""
+        out = {}
+        for ph in self.phases:
+            out.update(getattr(ph, "topologies", dict)())
+        return out
+
     def stable_dt(self) -> float:
         return min(ph.stable_dt() for ph in self.phases)
 
@@ -120,7 +138,7 @@ class Simulation:
         trigger = self.output_trigger()
         observers = list(observers)
         clock = AnyOf(trigger, *[t for t, _ in observers])
-        writer = RunWriter(output, self.layout(), self.provenance()) if output else None
+        writer = RunWriter(output, self.layout(), self.provenance(), topologies=self.topologies()) if output else None
         bar = _Progress(end, enabled=progress)
         wall0 = _time.perf_counter()
         status, message = "completed", ""
@@ -132,22 +150,36 @@ class Simulation:
                 writer.write_frame(self.time, self.step, self.frame())
             for _, callback in observers:
                 callback(self)
+            batch = self.phases[0] if len(self.phases) == 1 and hasattr(self.phases[0], "advance") else None
             while self.time < end * (1 - 1e-12) and not self._stop:
                 if max_steps is not None and self.step >= max_steps:
                     break
-                dt = self.stable_dt()
                 target = min(end, clock.next_time(self.time))
-                landing = self.time + dt >= target * (1 - 1e-12) - 1e-300
-                if landing:
-                    dt = target - self.time
-                if not (dt > 0 and math.isfinite(dt)):
-                    raise SimulationError(f"step {self.step}, t = {self.time:.6g} s: time step {dt!r} is not positive and finite")
-                for run_stage in self._runnable:
-                    run_stage(dt)
-                self.step += 1
-                self.time = target if landing else self.time + dt
+                n = 0
+                if batch is not None:  # whole steps in compiled code, up to (not onto) the next output time
+                    room = min(BATCH_STEPS, clock.next_step(self.step) - self.step - 1,
+                               math.inf if max_steps is None else max_steps - self.step)
+                    if room >= 1:
+                        n, dt = batch.advance(target, int(room), self.step)
+                        self.step += n
+                        self.time = batch.time
+                if n == 0:
+                    dt = self.stable_dt()
+                    landing = self.time + dt >= target * (1 - 1e-12) - 1e-300
+                    if landing:
+                        dt = target - self.time
+                    if not (dt > 0 and math.isfinite(dt)):
+                        raise SimulationError(f"step {self.step}, t = {self.time:.6g} s: time step {dt!r} is not positive and finite")
+                    for run_stage in self._runnable:
+                        run_stage(dt)
+                    self.step += 1
+                    self.time = target if landing else self.time + dt
                 for ph in self.phases:
                     ph.check(self.step, self.time)
+                done = [m for m in (getattr(ph, "finished", _never)() for ph in self.phases) if m]
+                if done:
+                    message = "; ".join(done) + f" (step {self.step}, t = {self.time:.6g} s)"
+                    break
                 if writer and trigger.due(self.step, self.time) and self.time < end * (1 - 1e-12):
                     writer.write_frame(self.time, self.step, self.frame())
                 for obs_trigger, callback in observers:
@@ -159,6 +191,8 @@ class Simulation:
             if writer:
                 writer.write_frame(self.time, self.step, self.frame(), kind=2 if self._stop else 0)
                 writer.event(message or f"completed: {self.step} steps, t = {self.time:.6g} s")
+            if message and status == "completed":
+                bar.note(message)
         except SimulationError as exc:
             status, message = "blew up", str(exc)
             if writer:
@@ -194,6 +228,10 @@ class Simulation:
             signal.signal(signal.SIGINT, old)
 
 
+def _never():
+    return None
+
+
 class _Progress:
     """A tqdm bar over simulated time, updated at most every 0.2 s of wall time."""
 
@@ -214,6 +252,10 @@ class _Progress:
             self.last = now
             self.bar.n = t
             self.bar.set_postfix_str(f"step {step}, dt {dt:.3g} s", refresh=True)
+
+    def note(self, message):
+        if self.bar is not None:
+            self.bar.write(message)
 
     def close(self, t=None, step=None):
         if self.bar is not None:

@@ -14,6 +14,10 @@ class Trigger:
         """The next simulated time after ``time`` this trigger fires at (inf if none)."""
         return math.inf
 
+    def next_step(self, step: int) -> float:
+        """The next step number after ``step`` this trigger fires at (inf if none)."""
+        return math.inf
+
 
 _EPS = 1e-9
 
@@ -24,6 +28,9 @@ class EverySteps(Trigger):
 
     def due(self, step, time):
         return step % self.n == 0
+
+    def next_step(self, step):
+        return (step // self.n + 1) * self.n
 
 
 class EveryTime(Trigger):
@@ -66,3 +73,6 @@ class AnyOf(Trigger):
 
     def next_time(self, time):
         return min((t.next_time(time) for t in self.triggers), default=math.inf)
+
+    def next_step(self, step):
+        return min((t.next_step(step) for t in self.triggers), default=math.inf)

@@ -11,6 +11,7 @@ Layout (format ``quanta-run`` version 1)::
                                                   2 = state at an interruption
     /sets/<name>/offsets (k+1,)  frame i of set <name> is rows offsets[i]:offsets[i+1]
     /sets/<name>/<field>         rows of every frame, concatenated (x: (rows, 2) ...)
+    /sets/<name> attrs topology  "points", or "lines" (rows 2k, 2k+1 are one segment: bonds)
     /events (e,)                 messages: completed, interrupted, blow-up (bytes)
 
 Every dataset exists before the file enters SWMR mode; a frame appends rows, then
@@ -47,9 +48,11 @@ class RunWriter:
         layout: set name -> field name -> (per-particle shape, dtype).
         provenance: ``scene_text``, ``scene_hash``, ``scene_source``, ``overrides`` (list),
             ``plugins`` (list of dicts), ``quanta_version``.
+        topologies: set name -> ``"lines"`` for sets whose consecutive row pairs are line
+            segments (bonds; their ``conn`` field numbers the rows); other sets are points.
     """
 
-    def __init__(self, path, layout: dict, provenance: dict, xdmf: bool = True):
+    def __init__(self, path, layout: dict, provenance: dict, xdmf: bool = True, topologies: dict | None = None):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.layout = layout
@@ -71,6 +74,7 @@ class RunWriter:
         sets = f.create_group("sets")
         for name, fields in layout.items():
             g = sets.create_group(name)
+            g.attrs["topology"] = (topologies or {}).get(name, "points")
             off = g.create_dataset("offsets", (1,), maxshape=(None,), chunks=(256,), dtype="i8")
             off[0] = 0
             ds = {}
@@ -81,7 +85,7 @@ class RunWriter:
             self._sets[name] = (off, ds)
         f.swmr_mode = True
         self.nframes = 0
-        self._xdmf = XdmfWriter(self.path, layout) if xdmf else None
+        self._xdmf = XdmfWriter(self.path, layout, topologies) if xdmf else None
 
     def write_frame(self, time: float, step: int, data: dict, kind: int = 0) -> None:
         """Append one frame: ``data`` maps set name -> field name -> array."""
@@ -141,6 +145,8 @@ def repair(path) -> int:
             for set_name, g in src["sets"].items():
                 off = g["offsets"][: k + 1]
                 out = dst.create_group(f"sets/{set_name}")
+                for key, value in g.attrs.items():
+                    out.attrs[key] = value
                 out.create_dataset("offsets", data=off, maxshape=(None,), chunks=(256,))
                 for field, d in g.items():
                     if field != "offsets":

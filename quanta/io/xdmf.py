@@ -34,9 +34,11 @@ def _slab(h5name, dataset, start, n, shape, dtype) -> str:
             f'{h5name}:{dataset}</DataItem></DataItem>')
 
 
-def frame_xml(h5name: str, layout: dict, time: float, counts: dict, totals: dict | None = None) -> str:
+def frame_xml(h5name: str, layout: dict, time: float, counts: dict, totals: dict | None = None,
+              topologies: dict | None = None) -> str:
     """XML of one frame; ``counts``: set -> (first row, rows); ``layout``: set -> field -> (shape, dtype);
-    ``totals``: set -> rows of its datasets in the file (default: up to this frame)."""
+    ``totals``: set -> rows of its datasets in the file (default: up to this frame); ``topologies``:
+    set -> ``"lines"`` for line-segment sets (their ``conn`` field is the connectivity)."""
     import numpy as np
 
     parts = [f'   <Grid Name="t={time:.6g}" GridType="Collection" CollectionType="Spatial">\n'
@@ -44,14 +46,22 @@ def frame_xml(h5name: str, layout: dict, time: float, counts: dict, totals: dict
     for name, fields in layout.items():
         start, n = counts[name]
         rows = totals[name] if totals else start + n
-        parts.append(f'    <Grid Name="{name}" GridType="Uniform">\n'
-                     f'     <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>\n')
+        lines = (topologies or {}).get(name) == "lines"
+        if lines:
+            shape, dtype = fields["conn"]
+            conn = _slab(h5name, f"/sets/{name}/conn", start, n, (), np.dtype(dtype)).replace("{TOTAL}", str(rows))
+            parts.append(f'    <Grid Name="{name}" GridType="Uniform">\n'
+                         f'     <Topology TopologyType="Polyline" NumberOfElements="{n // 2}" NodesPerElement="2">'
+                         f'{conn}</Topology>\n')
+        else:
+            parts.append(f'    <Grid Name="{name}" GridType="Uniform">\n'
+                         f'     <Topology TopologyType="Polyvertex" NumberOfElements="{n}" NodesPerElement="1"/>\n')
         shape, dtype = fields["x"]
         parts.append('     <Geometry GeometryType="XY">'
                      + _slab(h5name, f"/sets/{name}/x", start, n, tuple(shape), np.dtype(dtype)).replace("{TOTAL}", str(rows))
                      + "</Geometry>\n")
         for field, (shape, dtype) in fields.items():
-            if field == "x":
+            if field == "x" or (lines and field == "conn"):
                 continue
             kind = "Vector" if tuple(shape) else "Scalar"
             parts.append(f'     <Attribute Name="{field}" AttributeType="{kind}" Center="Node">'
@@ -65,7 +75,8 @@ def frame_xml(h5name: str, layout: dict, time: float, counts: dict, totals: dict
 class XdmfWriter:
     """Appends frames to ``<run>.xdmf`` beside the HDF5 file."""
 
-    def __init__(self, h5path: Path, layout: dict):
+    def __init__(self, h5path: Path, layout: dict, topologies: dict | None = None):
+        self.topologies = topologies or {}
         self.path = Path(h5path).with_suffix(".xdmf")
         self.h5name = Path(h5path).name
         self.layout = layout
@@ -77,7 +88,7 @@ class XdmfWriter:
 
     def add_frame(self, time: float, counts: dict) -> None:
         self.fh.seek(self.body_end)
-        self.fh.write(frame_xml(self.h5name, self.layout, time, counts))
+        self.fh.write(frame_xml(self.h5name, self.layout, time, counts, topologies=self.topologies))
         self.body_end = self.fh.tell()
         self.fh.write(_FOOT)
         self.fh.truncate()
@@ -102,8 +113,9 @@ def write_xdmf(h5path) -> Path:
                   for name, g in f["sets"].items()}
         offsets = {name: g["offsets"][: k + 1] for name, g in f["sets"].items()}
         totals = {name: g["x"].shape[0] for name, g in f["sets"].items()}
+        topologies = {name: str(g.attrs.get("topology", "points")) for name, g in f["sets"].items()}
         frames = [frame_xml(h5path.name, layout, float(f["times"][i]),
-                            {s: (int(o[i]), int(o[i + 1] - o[i])) for s, o in offsets.items()}, totals)
+                            {s: (int(o[i]), int(o[i + 1] - o[i])) for s, o in offsets.items()}, totals, topologies)
                   for i in range(k)]
     tmp = out.with_suffix(".xdmf.tmp")
     tmp.write_text(_HEAD + "".join(frames) + _FOOT, encoding="utf-8")

@@ -10,7 +10,7 @@ a plugin author runs them on theirs (see ``docs/plugin-authors.md``)::
 """
 from types import SimpleNamespace
 
-from . import density, energy, eos, kernels, misc, viscosity, walls
+from . import bpm, density, energy, eos, kernels, misc, viscosity, walls
 
 #: every role and the suite that checks its components: ``SUITES[role].check_all(component)``
 SUITES = {
@@ -27,6 +27,12 @@ SUITES = {
     "body_force": SimpleNamespace(check_all=misc.check_body_force),
     "boundary": SimpleNamespace(check_all=misc.check_boundary),
     "phase": SimpleNamespace(check_all=misc.check_phase),
+    "bond": SimpleNamespace(check_all=bpm.check_bond),
+    "contact": SimpleNamespace(check_all=bpm.check_contact),
+    "damping": SimpleNamespace(check_all=bpm.check_damping),
+    "genesis": SimpleNamespace(check_all=bpm.check_genesis),
+    "bond_radius": SimpleNamespace(check_all=bpm.check_bond_radius),
+    "bond_stiffness": SimpleNamespace(check_all=bpm.check_bond_stiffness),
 }
 
-__all__ = ["SUITES", "kernels", "eos", "density", "energy", "viscosity", "walls", "misc"]
+__all__ = ["SUITES", "bpm", "kernels", "eos", "density", "energy", "viscosity", "walls", "misc"]

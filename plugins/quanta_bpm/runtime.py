@@ -1,0 +1,316 @@
+"""The BPM phase at run time: one disc assembly for all solids of a scene."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from quanta.errors import Problem, SceneError, SimulationError
+from quanta.particles import FieldSpec, ParticleStore, SetInfo
+from quanta.plan import Skipped, Stage
+
+from . import kernels as K
+from .assembly import Assembly, Bonds
+from .components import disc_mass
+
+SNAPSHOT_EVERY = 200
+SOLID_FIELDS = ("x", "v", "theta", "omega", "r", "id", "F", "motion")
+
+
+class BPMRuntime:
+    name = "bpm"
+
+    def __init__(self, scene, cfg):
+        self.scene = scene
+        self.cfg = cfg
+        t = cfg.table
+        self.thickness = t.thickness
+        self.contact = cfg.components["contact"]
+        self.bond = cfg.components["bond"]
+        self.damping = cfg.components["damping"]
+        kn, ks = self.contact.stiffness(t.thickness)
+        xs, rs, sets, dens, self.logs = [], [], [], [], []
+        for k, (solid, gen) in enumerate(zip(cfg.solids, cfg.genesis)):
+            pk = gen.generate(t.thickness, solid.density, (kn, ks))
+            if pk.x.shape[0] == 0:
+                raise SceneError([Problem(cfg.file, f"solid[{k}].genesis", solid.genesis, "made no discs")])
+            self.logs += [f"{solid.name}: {line}" for line in pk.log]
+            xs.append(pk.x)
+            rs.append(pk.r)
+            sets.append(np.full(pk.x.shape[0], k, np.int64))
+            dens.append(np.full(pk.x.shape[0], solid.density))
+        x, r = np.vstack(xs), np.concatenate(rs)
+        self.set_of = np.concatenate(sets)
+        m, inertia = disc_mass(r, np.concatenate(dens), t.thickness)
+        dom = scene.core.domain.box
+        self.lo = np.array([dom[0][0], dom[1][0]])
+        self.hi = np.array([dom[0][1], dom[1][1]])
+        outside = np.nonzero((x < self.lo).any(axis=1) | (x > self.hi).any(axis=1))[0]
+        if outside.size:
+            s = cfg.solids[self.set_of[outside[0]]]
+            raise SceneError([Problem(cfg.file, "domain.box", dom, f"{outside.size} discs of solid {s.name!r} lie outside "
+                                      f"the domain box (first at {x[outside[0]].tolist()} m)")])
+        asm = self.asm = Assembly(x, r, m, inertia, dom, kn, ks, self.contact.params.friction)
+        self._install_bonds()
+        self._groups()
+        self._initial_state()
+        if cfg.platens:
+            asm.set_walls([p.point for p in cfg.platens], [p.normal for p in cfg.platens],
+                          [p.kn for p in cfg.platens], [p.velocity for p in cfg.platens])
+        asm.set_damping(*(self.damping.coefficients() if self.damping is not None else (0.0, 0.0)))
+        asm.update_inverse()
+        self.ids = np.arange(asm.n, dtype=np.int64)
+        self.store = self._store()
+        self.ts = scene.core.time_step
+        self.cracks: list[tuple] = []
+        self._snap = None
+        self._snap_stamp = (0, 0.0)
+        self._recorded = np.zeros(self.asm.bonds.n, bool)
+
+    # -- set-up ------------------------------------------------------------------------
+    def _install_bonds(self):
+        asm, cfg = self.asm, self.cfg
+        if self.bond is None:
+            return
+        pairs = asm.touching_pairs(cfg.table.bond_gap * float(np.mean(asm.r)))
+        same = self.set_of[pairs[:, 0]] == self.set_of[pairs[:, 1]]
+        bonded = np.array([s.bonded for s in cfg.solids])
+        pairs = pairs[same & bonded[self.set_of[pairs[:, 0]]]]
+        c = self.bond.constants(asm.r[pairs[:, 0]], asm.r[pairs[:, 1]], self.thickness)
+        asm.set_bonds(Bonds(pairs[:, 0], pairs[:, 1], c, asm.x, asm.th, asm.r))
+        self.logs.append(f"{pairs.shape[0]} bonds ({self.bond.name})")
+
+    def _groups(self):
+        asm, cfg = self.asm, self.cfg
+        self.group_of = np.full(asm.n, -1, np.int64)
+        self.groups = []
+        for k, solid in enumerate(cfg.solids):
+            for g_i, g in enumerate(solid.group):
+                (x0, x1), (y0, y1) = g.region
+                sel = np.nonzero((self.set_of == k) & (asm.x[:, 0] >= x0) & (asm.x[:, 0] <= x1)
+                                 & (asm.x[:, 1] >= y0) & (asm.x[:, 1] <= y1))[0]
+                if sel.size == 0:
+                    raise SceneError([Problem(cfg.file, f"solid[{k}].group[{g_i}].region", g.region,
+                                              f"no disc centre of solid {solid.name!r} lies in it")])
+                if g.fixed:
+                    asm.motion[sel] = K.FIXED
+                elif g.velocity is not None:
+                    asm.motion[sel] = K.PRESCRIBED
+                    asm.vpres[sel] = g.velocity
+                else:
+                    asm.fext[sel] += np.asarray(g.force) / sel.size
+                self.group_of[sel] = len(self.groups)
+                self.groups.append((solid.name, g.name, sel))
+
+    def _initial_state(self):
+        from quanta.expressions import evaluate
+
+        asm = self.asm
+        for k, solid in enumerate(self.cfg.solids):
+            sel = self.set_of == k
+            xs, ys = asm.x[sel, 0].copy(), asm.x[sel, 1].copy()
+            for axis in range(2):
+                asm.x[sel, axis] += evaluate(solid.displacement[axis], xs, ys)
+                asm.v[sel, axis] = evaluate(solid.velocity[axis], xs, ys)
+            asm.th[sel] = evaluate(solid.rotation, xs, ys)
+        asm.v[asm.motion == K.FIXED] = 0.0
+        asm.v[asm.motion == K.PRESCRIBED] = asm.vpres[asm.motion == K.PRESCRIBED]
+
+    def _store(self):
+        asm = self.asm
+        st = ParticleStore(asm.n)
+        for name, arr, shape, dtype, doc in [
+            ("x", asm.x, (2,), np.float64, "disc centre (m)"), ("v", asm.v, (2,), np.float64, "velocity (m/s)"),
+            ("theta", asm.th, (), np.float64, "rotation (rad)"), ("omega", asm.om, (), np.float64, "angular velocity (rad/s)"),
+            ("r", asm.r, (), np.float64, "radius (m)"), ("m", asm.m, (), np.float64, "mass (kg)"),
+            ("inertia", asm.inertia, (), np.float64, "moment of inertia (kg m^2)"),
+            ("F", asm.F, (2,), np.float64, "net force (N)"), ("M", asm.M, (), np.float64, "net torque (N m)"),
+            ("motion", asm.motion, (), np.int8, "0 free, 1 fixed, 2 prescribed velocity"),
+            ("id", self.ids, (), np.int64, "particle id"), ("set", self.set_of, (), np.int64, "solid index")]:
+            st.specs[name] = FieldSpec(name, shape, dtype, doc)
+            st.arrays[name] = arr
+        st.sets = [SetInfo(s.name, k, "solid", SOLID_FIELDS) for k, s in enumerate(self.cfg.solids)]
+        return st
+
+    # -- the cycle ---------------------------------------------------------------------
+    def _predict(self, dt):
+        self.asm.predict(dt)
+        self.asm.time += dt
+
+    def _forces(self, dt):
+        asm = self.asm
+        asm.forces(dt)
+        if asm.new_breaks:
+            self._record_breaks()
+
+    def _correct(self, dt):
+        self.asm.correct(dt)
+
+    def _record_breaks(self):
+        b = self.asm.bonds
+        new = np.nonzero((b.state != K.INTACT) & ~self._recorded)[0]
+        self._recorded[new] = True
+        for k in new[np.argsort(b.s["tbreak"][new], kind="stable")]:
+            self.cracks.append((b.s["tbreak"][k], b.xbreak[k, 0], b.xbreak[k, 1], int(b.state[k]),
+                                int(self.set_of[b.i[k]]), int(k)))
+
+    def stages(self) -> list[Stage]:
+        comps = [f"contact: {self.contact.name}"] + ([f"bond: {self.bond.name}"] if self.bond else [])
+        damp = [f"damping: {self.damping.name}"] if self.damping else []
+        return [
+            Stage("bpm", "predict", "kick-drift", damp, "v += dt/2 (F + F_damp) / m with the on-time velocity; x += dt v; "
+                  "platens move", self._predict),
+            Stage("bpm", "contacts", "bonds and contacts", comps,
+                  "bond forces and moments (breaking bonds past their strength), disc contacts found on a cell grid, "
+                  "platens, applied forces: each disc gathers its own", self._forces),
+            Stage("bpm", "correct", "kick", damp, "v = v_half + dt/2 (F + F_damp) / m, implicit in the damping", self._correct),
+        ]
+
+    def skipped(self) -> list[Skipped]:
+        out = []
+        if self.bond is None:
+            out.append(Skipped("bpm", "bonds", "no [bpm].bond"))
+        if self.damping is None:
+            out.append(Skipped("bpm", "damping", "no [bpm].damping: undamped"))
+        if not self.cfg.platens:
+            out.append(Skipped("bpm", "platens", "no [[platen]]"))
+        return out
+
+    def components_used(self):
+        used = [("phase", "bpm"), ("contact", self.contact.name)]
+        used += [("genesis", g.name) for g in self.cfg.genesis]
+        if self.bond is not None:
+            used += [("bond", self.bond.name), ("bond_radius", self.bond.radius_rule.name),
+                     ("bond_stiffness", self.bond.stiffness_rule.name)]
+        if self.damping is not None:
+            used.append(("damping", self.damping.name))
+        return sorted(set(used), key=used.index)
+
+    # -- loop interface ---------------------------------------------------------------
+    def prime(self):
+        self.asm.forces(0.0)
+        self._save_snapshot(0, 0.0)
+
+    def stable_dt(self) -> float:
+        ts = self.ts
+        if ts.fixed is not None:
+            return ts.fixed
+        dt = self.cfg.table.safety * self.asm.stable_dt()
+        if not math.isfinite(dt):  # no springs at all: free flight, move at most a tenth of the smallest radius
+            vmax = float(np.max(np.hypot(*self.asm.v.T))) if self.asm.n else 0.0
+            dt = 0.1 * float(self.asm.r.min()) / vmax if vmax > 0 else self.scene.core.run.end_time
+        if ts.max is not None:
+            dt = min(dt, ts.max)
+        return dt
+
+    @property
+    def time(self) -> float:
+        return self.asm.time
+
+    def advance(self, t_until: float, max_steps: int, step: int):
+        """Whole steps in compiled code without passing ``t_until``; returns (steps, last dt)."""
+        ts = self.ts
+        n, code, idx, nbreak, dt = self.asm.advance(t_until, max_steps, self.cfg.table.safety, ts.fixed or 0.0,
+                                                    ts.max or np.inf, (self.lo, self.hi))
+        if nbreak:
+            self._record_breaks()
+        if code != K.OK:
+            raise SimulationError(self._blow_up_message(code, idx, step + n, self.asm.time))
+        return n, dt
+
+    def finished(self) -> str | None:
+        """A message once the solids are at rest ([bpm].rest_ratio), else None."""
+        ratio = self.cfg.table.rest_ratio
+        if ratio is None:
+            return None
+        u = self.asm.unbalanced()
+        if u < ratio:
+            return f"at rest: unbalanced-force ratio {u:.3g} < [bpm].rest_ratio = {ratio:g}"
+        return None
+
+    def check(self, step: int, time: float) -> None:
+        asm = self.asm
+        asm.time = time
+        code, i = K.health(asm.x, self.lo, self.hi, asm.worst, asm.cj.shape[1])
+        if code == K.OK:
+            if step - self._snap_stamp[0] >= SNAPSHOT_EVERY:
+                self._save_snapshot(step, time)
+            return
+        raise SimulationError(self._blow_up_message(code, i, step, time))
+
+    def _blow_up_message(self, code, i, step, time) -> str:
+        asm = self.asm
+        if code == K.CONTACT_OVERFLOW:
+            return (f"step {step}, t = {time:.6g} s: a disc has {i} contacts, more than the {asm.cj.shape[1]} slots "
+                    "a disc keeps; discs overlap far too much (stiffness too low for the load, or a time step above "
+                    "the stable limit)")
+        s = self.cfg.solids[self.set_of[i]].name
+        what = "is not finite" if code == K.NONFINITE_X else "left the domain box"
+        return (f"numerical blow-up at step {step}, t = {time:.6g} s: solid {s!r}, particle id {i}: position "
+                f"({asm.x[i, 0]:.4g}, {asm.x[i, 1]:.4g}) m {what}. Usual causes: a time step above the stable limit "
+                "([bpm].safety, [time_step].fixed) or a load with nothing to resist it.")
+
+    def _save_snapshot(self, step, time):
+        a = self.asm
+        self._snap = {k: getattr(a, k).copy() for k in ("x", "v", "th", "om", "F", "M")}
+        self._snap_stamp = (step, time)
+
+    def restore_last_good(self):
+        if self._snap is not None:
+            for k, arr in self._snap.items():
+                getattr(self.asm, k)[...] = arr
+
+    def last_good_stamp(self):
+        return self._snap_stamp
+
+    # -- output -----------------------------------------------------------------------
+    def _bond_sets(self):
+        b = self.asm.bonds
+        out = []
+        if b.n:
+            for k, s in enumerate(self.cfg.solids):
+                sel = np.nonzero(self.set_of[b.i] == k)[0]
+                if sel.size:
+                    out.append((s.name, k, sel))
+        return out
+
+    def layout(self) -> dict:
+        st = self.store
+        out = {s.name: {f: (st.specs[f].shape, st.specs[f].dtype) for f in SOLID_FIELDS} for s in st.sets}
+        f8 = np.dtype(np.float64)
+        for name, _, _ in self._bond_sets():
+            out[f"{name}_bonds"] = {"x": ((2,), f8), "conn": ((), np.dtype(np.int64)), "state": ((), np.dtype(np.int8)),
+                                    "sigma": ((), f8), "tau": ((), f8), "Fn": ((), f8), "Fs": ((), f8), "Mb": ((), f8),
+                                    "R": ((), f8)}
+            out[f"{name}_cracks"] = {"x": ((2,), f8), "time": ((), f8), "mode": ((), np.dtype(np.int8))}
+        if self.cfg.platens:
+            out["platens"] = {"x": ((2,), f8), "normal": ((2,), f8), "F": ((2,), f8), "v": ((2,), f8)}
+        return out
+
+    def topologies(self) -> dict:
+        """Sets written as line segments (consecutive row pairs) rather than points."""
+        return {f"{name}_bonds": "lines" for name, _, _ in self._bond_sets()}
+
+    def frame(self) -> dict:
+        st, asm = self.store, self.asm
+        out = {}
+        for s in st.sets:
+            idx = np.nonzero(self.set_of == s.index)[0]
+            out[s.name] = {f: st[f][idx] for f in SOLID_FIELDS}
+        b = asm.bonds
+        for name, k, sel in self._bond_sets():
+            ends = np.empty((2 * sel.size, 2))
+            ends[0::2] = asm.x[b.i[sel]]
+            ends[1::2] = asm.x[b.j[sel]]
+            rep = lambda a: np.repeat(a[sel], 2)  # noqa: E731
+            out[f"{name}_bonds"] = {"x": ends, "conn": np.arange(2 * sel.size, dtype=np.int64),
+                                    "state": rep(b.state), "sigma": rep(b.s["sig"]), "tau": rep(b.s["tau"]),
+                                    "Fn": rep(b.s["fn"]), "Fs": rep(b.s["fs"]), "Mb": rep(b.s["mb"]), "R": rep(b.R)}
+            cr = [c for c in self.cracks if c[4] == k]
+            out[f"{name}_cracks"] = {"x": np.array([[c[1], c[2]] for c in cr]).reshape(-1, 2),
+                                     "time": np.array([c[0] for c in cr], np.float64),
+                                     "mode": np.array([c[3] for c in cr], np.int8)}
+        if self.cfg.platens:
+            out["platens"] = {"x": asm.wp.copy(), "normal": asm.wn.copy(), "F": -asm.fwall.sum(axis=1),
+                              "v": asm.wv.copy()}
+        return out
