@@ -6,6 +6,7 @@ import pytest
 
 from quanta.registry import Registry
 from quanta.scene.schema import DomainConfig, LimitsConfig, RunConfig, TimeStepConfig
+from quanta_bpm.config import BPMTable, GroupConfig, PlatenConfig, SolidConfig
 from quanta_sph.config import FluidConfig, SPHTable, WallConfig
 from quanta_sph.forces import UniformParams
 
@@ -25,7 +26,8 @@ def test_component_has_a_docs_page(entry):
 
 
 @pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, UniformParams, LimitsConfig,
-                                   SPHTable, FluidConfig, WallConfig])
+                                   SPHTable, FluidConfig, WallConfig, BPMTable, SolidConfig, GroupConfig,
+                                   PlatenConfig])
 def test_scene_keys_documented(model):
     text = (DOCS / "scenes.md").read_text()
     for key in model.model_fields:
