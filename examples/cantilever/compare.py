@@ -82,7 +82,7 @@ def stress_plot(first, last, out):
     return float(np.sqrt(np.mean((sig[sel] - theory) ** 2)) / np.abs(theory).max())
 
 
-def run_case(radius, damping=None, rest_ratio=None):
+def run_case(radius, damping=None, rest_ratio=None, end_time=None):
     from quanta.scene import load_scene
     from quanta.simulation import Simulation
 
@@ -91,6 +91,8 @@ def run_case(radius, damping=None, rest_ratio=None):
         ov.append(f"bpm.damping={damping}")
     if rest_ratio:
         ov.append(f"bpm.rest_ratio={rest_ratio}")
+    if end_time:
+        ov.append(f"run.end_time={end_time}")
     sim = Simulation(load_scene(HERE / "scene.toml", overrides=ov))
     x0 = sim.phases[0].asm.x.copy()
     t0 = time.perf_counter()
@@ -108,12 +110,15 @@ def vibration(path):
     y = np.array([run.frame(i)["beam"]["x"][tip, 1].mean() for i in range(len(run.times))]) - x0[tip, 1].mean()
     t = np.asarray(run.times)
     y = y - y.mean()
-    s = np.sign(y)
-    k = np.nonzero((s[:-1] < 0) & (s[1:] >= 0))[0]
-    tc = t[k] - y[k] * (t[k + 1] - t[k]) / (y[k + 1] - y[k])   # upward zero crossings
-    period = float(np.mean(np.diff(tc)))
-    omega = 2 * math.pi / period
-    return omega, len(tc) - 1
+    # the dominant frequency: peak of the zero-padded periodogram (Hann window), refined by a parabola
+    n = 64 * len(y)
+    spec = np.abs(np.fft.rfft(y * np.hanning(len(y)), n))
+    freqs = np.fft.rfftfreq(n, d=float(np.mean(np.diff(t))))
+    k = int(np.argmax(spec[1:])) + 1
+    a, b, c = np.log(spec[k - 1:k + 2] + 1e-300)
+    shift = 0.5 * (a - c) / (a - 2 * b + c)
+    omega = 2 * math.pi * (freqs[k] + shift * (freqs[1] - freqs[0]))
+    return omega, (t[-1] - t[0]) * omega / (2 * math.pi)
 
 
 def main(argv=None):
@@ -126,7 +131,7 @@ def main(argv=None):
     if a.vibration:
         omega, periods = vibration(a.vibration)
         err = omega / OMEGA_1 - 1
-        print(f"first bending mode: omega = {omega:.2f} rad/s over {periods} periods; beam theory {OMEGA_1:.2f} rad/s; "
+        print(f"first bending mode: omega = {omega:.2f} rad/s over {periods:.1f} periods; beam theory {OMEGA_1:.2f} rad/s; "
               f"error {err:+.2%}")
         return 0 if abs(err) < 0.03 else 1
     if a.convergence:

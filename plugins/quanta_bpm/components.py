@@ -118,17 +118,24 @@ class _BondModel(Component):
 
     def __init__(self, params=None, radius_rule=None, stiffness_rule=None):
         super().__init__(params)
-        if radius_rule is None or stiffness_rule is None:
+        self._rules = {"bond_radius": radius_rule, "bond_stiffness": stiffness_rule}
+
+    def _rule(self, role, table):
+        """The rule component of a sub-table (validated by the scene; looked up here when built directly)."""
+        if self._rules[role] is None:
             from quanta.registry import Registry
 
-            reg = Registry()
-            p = self.params
-            radius_rule = radius_rule or reg.get("bond_radius", p.radius["name"])(
-                reg.get("bond_radius", p.radius["name"]).Params(**{k: v for k, v in p.radius.items() if k != "name"}))
-            stiffness_rule = stiffness_rule or reg.get("bond_stiffness", p.stiffness["name"])(
-                reg.get("bond_stiffness", p.stiffness["name"]).Params(**{k: v for k, v in p.stiffness.items() if k != "name"}))
-        self.radius_rule = radius_rule
-        self.stiffness_rule = stiffness_rule
+            cls = Registry().get(role, table["name"])
+            self._rules[role] = cls(cls.Params(**{k: v for k, v in table.items() if k != "name"}))
+        return self._rules[role]
+
+    @property
+    def radius_rule(self):
+        return self._rule("bond_radius", self.params.radius)
+
+    @property
+    def stiffness_rule(self):
+        return self._rule("bond_stiffness", self.params.stiffness)
 
     def section(self, R, thickness):
         """Area A (m^2) and section modulus Z = I/R (m^3) of bonds of radius R."""

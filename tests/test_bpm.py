@@ -1,0 +1,133 @@
+"""BPM phase: cantilever and vibration against beam theory (coarse), breaking and output, errors."""
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from quanta.errors import SceneError
+from quanta.scene import Scene, load_scene
+from quanta.simulation import Simulation
+
+ROOT = Path(__file__).parent.parent
+sys.path.insert(0, str(ROOT / "examples" / "cantilever"))
+import compare as cantilever  # noqa: E402
+
+COARSE = 1.5e-3  # disc radius (m): 2 rows of 3 mm discs
+
+
+def test_cantilever_coarse_within_half_a_percent_of_beam_theory():
+    w, n, res, wall = cantilever.run_case(COARSE)
+    assert res.status == "completed" and "at rest" in res.message
+    assert abs(w / cantilever.W_EXACT - 1) < 0.005, f"tip {w * 1e3:.6f} mm vs {cantilever.W_EXACT * 1e3:.6f} mm"
+
+
+def test_cantilever_local_damping_converges():
+    w, n, res, wall = cantilever.run_case(COARSE, damping='{name="local",alpha=0.3}', rest_ratio=1e-6,
+                                      end_time=0.06)
+    assert "at rest" in res.message and abs(w / cantilever.W_EXACT - 1) < 0.005
+
+
+def test_vibration_first_mode_within_3_percent(tmp_path):
+    r = COARSE
+    ov = [f"solid.beam.genesis.radius={r}", f"solid.beam.genesis.box=[[{-5 * r}, {0.201 + r}], [0.0, 0.006]]",
+          f"solid.beam.group.clamp.region=[[-0.01, {r / 2}], [-0.01, 0.02]]", "run.end_time=0.02"]
+    sim = Simulation(load_scene(ROOT / "examples/cantilever/vibration.toml", overrides=ov))
+    sim.run(output=tmp_path / "vib.h5", progress=False)
+    omega, periods = cantilever.vibration(tmp_path / "vib.h5")
+    assert periods >= 2
+    assert abs(omega / cantilever.OMEGA_1 - 1) < 0.03, f"omega {omega:.1f} vs {cantilever.OMEGA_1:.1f} rad/s"
+
+
+def pull_scene(**bpm):
+    """Two rows of bonded discs; the right column pulled away at 1 m/s."""
+    return {
+        "run": {"end_time": 2e-5, "output_every": 5e-6, "progress": False},
+        "domain": {"box": [[-0.01, 0.03], [-0.01, 0.01]]},
+        "bpm": {"contact": {"name": "linear", "kn": 1e9, "ks": 1e9, "friction": 0.5},
+                "bond": {"name": "parallel_bond", "stiffness": {"name": "moduli", "modulus": 1e10},
+                         "tensile_strength": 1e6, "shear_strength": 1e8}, **bpm},
+        "solid": [{"name": "bar", "density": 2600.0,
+                   "genesis": {"name": "lattice", "box": [[0.0, 0.01], [0.0, 0.002]], "radius": 0.0005},
+                   "group": [{"name": "left", "region": [[-1, 0.0006], [-1, 1]], "fixed": True},
+                             {"name": "right", "region": [[0.0094, 1], [-1, 1]], "velocity": [1.0, 0.0]}]}],
+    }
+
+
+def test_bonds_break_in_tension_and_are_written(tmp_path):
+    import quanta
+
+    sim = Simulation(Scene.from_dict(pull_scene()))
+    res = sim.run(output=tmp_path / "pull.h5", progress=False)
+    assert res.status == "completed"
+    run = quanta.load(tmp_path / "pull.h5")
+    last = run.frame(len(run.times) - 1)
+    cracks = last["bar_cracks"]
+    assert len(cracks["time"]) >= 2 and set(cracks["mode"].tolist()) == {1}
+    bonds = last["bar_bonds"]
+    assert bonds["x"].shape[0] == 2 * len(sim.phases[0].asm.bonds.i)
+    assert (bonds["state"] == 1).sum() == 2 * len(cracks["time"])
+    assert np.all(np.diff(cracks["time"]) >= 0)
+
+
+def test_bonds_open_as_lines_in_vtk(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    Simulation(Scene.from_dict(pull_scene())).run(output=tmp_path / "pull.h5", progress=False)
+    reader = vtk.vtkXdmfReader()
+    reader.SetFileName(str(tmp_path / "pull.xdmf"))
+    reader.Update()
+    out = reader.GetOutputDataObject(0)
+    it = out.NewIterator()
+    it.InitTraversal()
+    kinds = {}
+    while not it.IsDoneWithTraversal():
+        ds = it.GetCurrentDataObject()
+        kinds[ds.GetNumberOfPoints()] = (ds.GetNumberOfCells(), ds.GetCellType(0) if ds.GetNumberOfCells() else None)
+        it.GoToNextItem()
+    nb = len(Simulation(Scene.from_dict(pull_scene())).phases[0].asm.bonds.i)
+    assert kinds.get(2 * nb) in ((nb, vtk.VTK_LINE), (nb, vtk.VTK_POLY_LINE))
+
+
+def test_contact_bond_replaces_the_contact_until_it_breaks():
+    sc = pull_scene()
+    sc["bpm"]["bond"]["name"] = "contact_bond"
+    sim = Simulation(Scene.from_dict(sc))
+    res = sim.run(progress=False)
+    assert res.status == "completed" and len(sim.phases[0].cracks) >= 2
+
+
+@pytest.mark.parametrize("change,key", [
+    (lambda s: s["solid"][0]["group"][0].update(region=[[5, 6], [5, 6]]), "solid[0].group[0].region"),
+    (lambda s: s["solid"][0]["group"][1].update(force=[1.0, 0.0]), "solid[0].group[1]"),
+    (lambda s: s["bpm"]["bond"].update(name="paralel_bond"), "bpm.bond.name"),
+    (lambda s: s["bpm"]["bond"]["stiffness"].update(name="modulus"), "bpm.bond.stiffness.name"),
+    (lambda s: s["bpm"].update(contact={"name": "linear", "kn": 1.0}), "bpm.contact"),
+    (lambda s: s["domain"].update(box=[[0.002, 0.03], [-0.01, 0.01]]), "domain.box"),
+    (lambda s: s["solid"][0].update(rotation="x +* 2"), "solid[0].rotation"),
+])
+def test_bad_bpm_input_names_the_key(change, key):
+    sc = pull_scene()
+    change(sc)
+    with pytest.raises(SceneError) as err:
+        Simulation(Scene.from_dict(sc))
+    assert any(p.key.startswith(key) for p in err.value.problems), str(err.value)
+
+
+def test_genesis_packing_is_reproducible_and_bonded():
+    sc = {
+        "run": {"end_time": 1e-6, "progress": False},
+        "domain": {"box": [[-0.01, 0.02], [-0.01, 0.02]]},
+        "bpm": {"contact": {"name": "linear", "kn": 1e9, "ks": 1e9, "friction": 0.5},
+                "bond": {"name": "parallel_bond", "stiffness": {"name": "moduli", "modulus": 1e10},
+                         "tensile_strength": 1e6, "shear_strength": 1e6}},
+        "solid": [{"name": "rock", "density": 2650.0,
+                   "genesis": {"name": "potyondy_cundall", "box": [[0.0, 0.008], [0.0, 0.008]], "r_min": 0.0003,
+                               "r_max": 0.0005, "seed": 4, "max_steps": 3000}}],
+    }
+    a = Simulation(Scene.from_dict(sc)).phases[0]
+    b = Simulation(Scene.from_dict(sc)).phases[0]
+    assert np.array_equal(a.asm.x, b.asm.x) and np.array_equal(a.asm.bonds.i, b.asm.bonds.i)
+    counts = a.asm.contact_counts()
+    assert a.asm.bonds.n > a.asm.n  # a connected, bonded packing
+    assert math.isfinite(counts.mean())
