@@ -12,7 +12,7 @@ from pydantic import Field, field_validator, model_validator
 from quanta.component import Params
 from quanta.errors import MISSING, Problem
 from quanta.scene.schema import Box, Pair, check_box
-from quanta.scene.validate import validate_model, validate_slot
+from quanta.scene.validate import check_expressions, list_of_tables, validate_model, validate_slot
 
 
 class GroupConfig(Params):
@@ -32,18 +32,6 @@ class GroupConfig(Params):
         return self
 
 
-def _expr(value):
-    from quanta.expressions import ExpressionError, check
-
-    for item in value if isinstance(value, list) else [value]:
-        if isinstance(item, str):
-            try:
-                check(item)
-            except ExpressionError as exc:
-                raise ValueError(f"{item!r}: {exc}") from None
-    return value
-
-
 class SolidConfig(Params):
     """``[[solid]]``: one named solid made of discs."""
 
@@ -58,7 +46,7 @@ class SolidConfig(Params):
         [0.0, 0.0], description="initial velocity (m/s): numbers or expressions of x, y")
     group: list[GroupConfig] = Field(default_factory=list, description="boundary particles, prescribed velocity or force")
 
-    _check = field_validator("displacement", "rotation", "velocity")(classmethod(lambda cls, v: _expr(v)))
+    _check = field_validator("displacement", "rotation", "velocity")(classmethod(lambda cls, v: check_expressions(v)))
 
 
 class PlatenConfig(Params):
@@ -100,14 +88,6 @@ class BPMConfig:
     file: str = ""
 
 
-def _list_of_tables(raw, key, file):
-    if isinstance(raw, dict):
-        return [raw], []
-    if not isinstance(raw, list) or not all(isinstance(x, dict) for x in raw):
-        return [], [Problem(file, key, raw, f"expected one or more [[{key}]] tables")]
-    return raw, []
-
-
 def validate_bpm(sub: dict, core, registry, file: str):
     """Validate the BPM tables of a scene.  Returns ``(BPMConfig or None, problems)``."""
     from .components import bond_with_rules
@@ -133,7 +113,7 @@ def validate_bpm(sub: dict, core, registry, file: str):
                 problems += p
             comps[slot] = comp
     solids, genesis = [], []
-    raw_solids, p = _list_of_tables(sub.get("solid", []), "solid", file)
+    raw_solids, p = list_of_tables(sub.get("solid", []), "solid", file)
     problems += p
     if not raw_solids and not p:
         problems.append(Problem(file, "solid", MISSING, "at least one [[solid]] table"))
@@ -157,7 +137,7 @@ def validate_bpm(sub: dict, core, registry, file: str):
         solids.append(s)
         genesis.append(g)
     platens = []
-    raw_platens, p = _list_of_tables(sub.get("platen", []), "platen", file)
+    raw_platens, p = list_of_tables(sub.get("platen", []), "platen", file)
     problems += p
     for k, raw in enumerate(raw_platens):
         pl, p = validate_model(raw, PlatenConfig, f"platen[{k}]", file)

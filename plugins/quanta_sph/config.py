@@ -16,7 +16,7 @@ from quanta.component import Params
 from quanta.errors import MISSING, Problem
 from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
 from quanta.scene.schema import Box, Pair, check_box
-from quanta.scene.validate import validate_model, validate_slot
+from quanta.scene.validate import check_expressions, list_of_tables, validate_model, validate_slot
 
 SIDES = ("left", "right", "bottom", "top")
 
@@ -56,18 +56,8 @@ class FluidConfig(Params):
     energy: float | str | None = Field(None, description="initial specific internal energy (J/kg), number or expression "
                                                          "(an EOS of e only; default from pressure, else the EOS's e0)")
 
-    @field_validator("velocity", "pressure", "density", "energy")
-    @classmethod
-    def _expressions(cls, value):
-        from quanta.expressions import ExpressionError, check
-
-        for item in value if isinstance(value, list) else [value]:
-            if isinstance(item, str):
-                try:
-                    check(item)
-                except ExpressionError as exc:
-                    raise ValueError(f"{item!r}: {exc}") from None
-        return value
+    _expressions = field_validator("velocity", "pressure", "density", "energy")(
+        classmethod(lambda cls, v: check_expressions(v)))
 
     @model_validator(mode="after")
     def _one_initial_state(self):
@@ -161,14 +151,6 @@ class SPHConfig:
         return self.fluids[0].fill.spacing
 
 
-def _list_of_tables(raw, key, file):
-    if isinstance(raw, dict):
-        return [raw], []
-    if not isinstance(raw, list) or not all(isinstance(x, dict) for x in raw):
-        return [], [Problem(file, key, raw, f"expected one or more [[{key}]] tables")]
-    return raw, []
-
-
 def _inside(lo, hi, blo, bhi, tol):
     return lo >= blo - tol and hi <= bhi + tol
 
@@ -195,7 +177,7 @@ def validate_sph(sub: dict, core, registry, file: str):
             components[slot] = comp
 
     fluids: list[FluidConfig] = []
-    raw_fluids, p = _list_of_tables(sub.get("fluid", []), "fluid", file)
+    raw_fluids, p = list_of_tables(sub.get("fluid", []), "fluid", file)
     problems += p
     if not raw_fluids and not p:
         problems.append(Problem(file, "fluid", MISSING, "at least one [[fluid]] table is required with [sph]"))
@@ -209,7 +191,7 @@ def validate_sph(sub: dict, core, registry, file: str):
             fluids.append(f)
 
     walls_cfg: list[tuple[int, WallConfig, Any]] = []
-    raw_walls, p = _list_of_tables(sub.get("wall", []), "wall", file)
+    raw_walls, p = list_of_tables(sub.get("wall", []), "wall", file)
     problems += p
     for i, raw in enumerate(raw_walls):
         w, p = validate_model(raw, WallConfig, f"wall[{i}]", file)

@@ -164,3 +164,25 @@ def validate_slot(raw, role: str, key: str, registry, file: str):
     if params is None:
         return None, problems
     return comp_cls(params), problems
+
+
+def list_of_tables(raw, key: str, file: str):
+    """``[[key]]`` data as a list of tables; returns ``(tables, problems)``."""
+    if isinstance(raw, dict):
+        return [raw], []
+    if not isinstance(raw, list) or not all(isinstance(x, dict) for x in raw):
+        return [], [Problem(file, key, raw, f"expected one or more [[{key}]] tables")]
+    return raw, []
+
+
+def check_expressions(value):
+    """A pydantic field check: every string in ``value`` (a value or a list) is a safe expression."""
+    from ..expressions import ExpressionError, check
+
+    for item in value if isinstance(value, list) else [value]:
+        if isinstance(item, str):
+            try:
+                check(item)
+            except ExpressionError as exc:
+                raise ValueError(f"{item!r}: {exc}") from None
+    return value
