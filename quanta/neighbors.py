@@ -47,7 +47,7 @@ class CellGrid:
     def bin(self, x: np.ndarray) -> np.ndarray:
         """Bin positions (n, 2); fills ``cell_start`` and returns ``order`` (n,) int64."""
         order = np.empty(x.shape[0], dtype=np.int64)
-        bin_particles(x, self.lo, self.inv_cell, self.n[0], self.n[1], self.cell_start, order)
+        self.bin_into(x, order)
         return order
 
     def bin_into(self, x: np.ndarray, order: np.ndarray) -> None:

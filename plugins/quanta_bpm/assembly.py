@@ -62,9 +62,11 @@ class Assembly:
         box: the cell-grid box [[xmin, xmax], [ymin, ymax]] (m); particles outside it are
             still found (clamped to the border cells) but a phase treats leaving it as an error.
         kn, ks, mu: the contact law (N/m, N/m, -).
+        cell: the cell-grid spacing (m); default 1.05 x the largest diameter (cells must hold
+            every disc that can touch, so give it when the radii will grow).
     """
 
-    def __init__(self, x, r, m, inertia, box, kn, ks, mu):
+    def __init__(self, x, r, m, inertia, box, kn, ks, mu, cell=None):
         n = x.shape[0]
         self.n = n
         self.x = np.ascontiguousarray(x, np.float64)
@@ -87,7 +89,7 @@ class Assembly:
         self.cs = np.zeros((n, SLOTS))
         self._cj = self.cj.copy()
         self._cs = self.cs.copy()
-        self.grid = CellGrid(box, 2.0 * float(self.r.max()) * 1.05 if n else 1.0)
+        self.grid = CellGrid(box, cell if cell is not None else (2.0 * float(self.r.max()) * 1.05 if n else 1.0))
         self.order = np.empty(n, np.int64)
         self.set_walls(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)))
         self.set_bonds(Bonds.empty())
@@ -137,7 +139,7 @@ class Assembly:
                                             s["fx"], s["fy"], s["mi"], s["mj"], s["tbreak"], b.xbreak, self.time)
         self._cj, self.cj = self.cj, self._cj
         self._cs, self.cs = self.cs, self._cs
-        self.worst = K.particle_forces(self.x, self.v, self.om, self.r, self.motion, self.fext, self.order, g.cell_start,
+        self.worst = K.particle_forces(self.x, self.v, self.om, self.r, self.fext, self.order, g.cell_start,
                                        g.lo, g.inv_cell, g.n[0], g.n[1], self.bstart, self.bidx, self.bside, b.i, b.j,
                                        b.state, b.contact, s["fx"], s["fy"], s["mi"], s["mj"], c["knA"], c["ksA"],
                                        c["kr"], c["ai"], c["aj"], self.kn, self.ks, self.mu, self._cj, self._cs,

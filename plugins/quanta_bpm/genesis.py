@@ -16,7 +16,6 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from quanta.component import Component, Params
-from quanta.neighbors import CellGrid
 from quanta.scene.schema import Box, Pair, check_box
 
 
@@ -138,12 +137,12 @@ class PotyondyCundall(Component):
         log = [f"{n} discs, radii {r_full.min():.4g}-{r_full.max():.4g} m, target porosity {p.porosity:g}"]
         pad = 0.5 * max(x1 - x0, y1 - y0)
         m, inertia = disc_mass(r_full, density, thickness)
-        asm = Assembly(x, 0.5 * r_full, m, inertia, [[x0 - pad, x1 + pad], [y0 - pad, y1 + pad]], kn, ks, 0.0)
+        asm = Assembly(x, 0.5 * r_full, m, inertia, [[x0 - pad, x1 + pad], [y0 - pad, y1 + pad]], kn, ks, 0.0,
+                       cell=2.1 * float(r_full.max()))  # cells for the full-size discs
         asm.set_walls([[x0, y0], [x1, y0], [x0, y0], [x0, y1]], [[1, 0], [-1, 0], [0, 1], [0, -1]],
                       np.full(4, kn), np.zeros((4, 2)))
         asm.set_damping(0.7, 0.0)
         asm.update_inverse()
-        asm.grid = CellGrid([[x0 - pad, x1 + pad], [y0 - pad, y1 + pad]], 2.1 * float(r_full.max()))  # full-size discs
         for level in range(1, p.levels + 1):
             asm.r[:] = r_full * (0.5 + 0.5 * level / p.levels)
             steps = self._relax(asm, p.max_steps // p.levels, 1e-3)

@@ -153,7 +153,7 @@ def _suppressed(i, j, bstart, bidx, bside, bi, bj, state, bond_contact):
 
 
 @njit(cache=True, parallel=True)
-def particle_forces(x, v, om, r, motion, fext, order, cell_start, lo, inv_cell, ncx, ncy,
+def particle_forces(x, v, om, r, fext, order, cell_start, lo, inv_cell, ncx, ncy,
                     bstart, bidx, bside, bi, bj, state, bond_contact, bfx, bfy, bmi, bmj, bknA, bksA, bkr, bai, baj,
                     kn, ks, mu, cj_old, cs_old, cj, cs, wp, wn, wkn, fwall,
                     F, M, kt, krot, fmag, dt):
@@ -399,6 +399,7 @@ def advance(x, v, th, om, r, m, inertia, inv_m, inv_i, motion, vpres, fext, F, M
     worst = 0
     dt = 0.0
     code, idx = OK, -1
+    cj_old, cs_old, cj_new, cs_new = cj_a, cs_a, cj_b, cs_b
     while steps < max_steps:
         if dt_fixed > 0.0:
             dt = dt_fixed
@@ -418,16 +419,12 @@ def advance(x, v, th, om, r, m, inertia, inv_m, inv_i, motion, vpres, fext, F, M
         if bi.shape[0] > 0:
             nbreak += bond_forces(x, th, bi, bj, state, knA, ksA, kr, area, zsec, sig_c, tau_c, d0, ai, aj, phi0,
                                   th0i, th0j, fn, fs, mb, sig, tau, bfx, bfy, bmi, bmj, tbreak, xbreak, t)
-        if steps % 2 == 0:  # the contact history alternates between the two buffers
-            worst = particle_forces(x, v, om, r, motion, fext, order, cell_start, lo, inv_cell, ncx, ncy,
-                                    bstart, bidx, bside, bi, bj, state, bond_contact, bfx, bfy, bmi, bmj, knA, ksA,
-                                    kr, ai, aj, kn, ks, mu, cj_a, cs_a, cj_b, cs_b, wp, wn, wkn, fwall, F, M, kt,
-                                    krot, fmag, dt)
-        else:
-            worst = particle_forces(x, v, om, r, motion, fext, order, cell_start, lo, inv_cell, ncx, ncy,
-                                    bstart, bidx, bside, bi, bj, state, bond_contact, bfx, bfy, bmi, bmj, knA, ksA,
-                                    kr, ai, aj, kn, ks, mu, cj_b, cs_b, cj_a, cs_a, wp, wn, wkn, fwall, F, M, kt,
-                                    krot, fmag, dt)
+        worst = particle_forces(x, v, om, r, fext, order, cell_start, lo, inv_cell, ncx, ncy,
+                                bstart, bidx, bside, bi, bj, state, bond_contact, bfx, bfy, bmi, bmj, knA, ksA,
+                                kr, ai, aj, kn, ks, mu, cj_old, cs_old, cj_new, cs_new, wp, wn, wkn, fwall, F, M, kt,
+                                krot, fmag, dt)
+        cj_old, cj_new = cj_new, cj_old  # the contact history alternates between the two buffers
+        cs_old, cs_new = cs_new, cs_old
         kick(v, om, F, M, inv_m, inv_i, motion, alpha, visc, dt)
         steps += 1
         code, idx = health(x, box_lo, box_hi, worst, K)
