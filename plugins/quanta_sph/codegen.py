@@ -3,9 +3,11 @@
 The generated module imports each component's ``@njit`` scalar functions by their
 module path and calls them from fused loops written once here:
 
-* ``rates``: one gather pass over the cell list: for each particle a (fluid, or a
-  wall particle whose density evolves) its own d(rho)/dt and acceleration from
-  every neighbour (race-free, bitwise deterministic; no pair writes both ends);
+* ``density_rates`` (density schemes of kind ``rate``): a gather pass for d(rho)/dt of each
+  fluid particle and evolving wall particle, run before the EOS;
+* ``rates``: one gather pass over the cell list: for each fluid particle a its acceleration
+  (and energy rate, XSPH correction, shift) from every neighbour (race-free, bitwise
+  deterministic; no pair writes both ends);
 * ``pressure``: the EOS over all particles (and the sound speed, where a term needs it);
 * ``limits``: the largest speed, sound speed and acceleration (for the time step).
 
@@ -114,14 +116,52 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
                 vt[ia, 1] = v[ia, 1]
 '''
 
-WALL_A_RATE = '''\
-                        if ka != 0:
-                            if kb != 0:
-                                continue
-                            r = math.sqrt(r2)
-                            F = kernel_F(r, hp)
-                            drs += density_rate(m[ib], rhoa, rho[ib], (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry, F)
+DENSITY_RATE = '''
+@njit(parallel=True, fastmath=True, cache=True)
+def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
+                  evolves, bf_prm, diff_prm, drho):
+    """d(rho_a)/dt of fluid particles and evolving wall particles, from the velocities of the
+    half step (the leapfrog treats rho like a position: see integrate.py)."""
+    for c in prange(ncx * ncy):
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+            ka = kind[ia]
+            if evolves[ka] == 0:
+                drho[ia] = 0.0
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            vxa = v[ia, 0]
+            vya = v[ia, 1]
+            rhoa = rho[ia]
+            mata = mat[ia]
+            drs = 0.0
+{DIFF_HEAD}{NEIGHBOURS}                        kb = kind[ib]
+                        if kb != 0 and (ka != 0 or in_sums[kb] == 0):
                             continue
+                        mb = m[ib]
+                        rhob = rho[ib]
+{DIFF}
+                        if kb != 0 and mat[ib] != mata:  # the wall acts as fluid a (as in the pressure term)
+                            rhob = eos_density(p[ib], {EB}, eos_prm[mata])
+                            mb = mb * rhob / rho[ib]
+                        drs += density_rate(mb, rhoa, rhob, (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry,
+                                            kernel_F(math.sqrt(r2), hp))
+            drho[ia] = drs
+'''
+
+DIFF_HEAD = '''\
+            if ka == 0:  # the fluid's reference c0 and rho0: the pair term stays antisymmetric (sum V drho = 0)
+                ca = eos_prm[mata][1]
+                rho0a = eos_prm[mata][0]
+{GRAVITY}'''
+DIFF = '''\
+                        if ka == 0 and kb == 0 and mat[ib] == mata:
+                            r = math.sqrt(r2)
+                            # x_ba = -(rx, ry): the hydrostatic density step from a to b
+                            drs += diffusion_term(rhoa, rhob, -rho0a * (gx * rx + gy * ry) / (ca * ca), kernel_F(r, hp),
+                                                  mb / rhob, hp, ca, diff_prm)
 '''
 
 DENSITY_SUM = '''
@@ -152,28 +192,28 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, 
 
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, evolves, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, drho, dvx, de, divv_out, dr):
+def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
+          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
         for ia in range(cell_start[c], cell_start[c + 1]):
             ka = kind[ia]
-            if ka != 0 and evolves[ka] == 0:
+            if ka != 0:
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
-                drho[ia] = 0.0
                 continue
             xa = x[ia, 0]
             ya = x[ia, 1]
             vxa = v[ia, 0]
             vya = v[ia, 1]
             rhoa = rho[ia]
-            pra = p[ia] / (rhoa * rhoa)
-            mua = mu_mat[mat[ia]]
+            pa = p[ia]
+            ma = m[ia]
+            mata = mat[ia]
+            mua = mu_mat[mata]
             axs = 0.0
             ays = 0.0
-            drs = 0.0
             xsx = 0.0
             xsy = 0.0
             des = 0.0
@@ -181,15 +221,14 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, 
             shy = 0.0
             dvs = 0.0
 {NEIGHBOURS}                        kb = kind[ib]
-{WALL_A}                        r = math.sqrt(r2)
+                        r = math.sqrt(r2)
                         F = kernel_F(r, hp)
                         mb = m[ib]
                         if kb == 0:
                             rhob = rho[ib]
                             vx = vxa - v[ib, 0]
                             vy = vya - v[ib, 1]
-                            drs += density_rate(mb, rhoa, rhob, vx * rx + vy * ry, F)
-                            fp = -mb * (pra + p[ib] / (rhob * rhob)) * F
+                            fp = pressure_term(ma, mb, rhoa, rhob, pa, p[ib]) * F
                             axs += fp * rx
                             ays += fp * ry
 {ENERGY_P}{XSPH}{SHIFT}'''
@@ -241,8 +280,10 @@ WALL_HEAD = '''\
 '''
 WALL_PRESSURE = '''\
                             rhob = rho[ib]
-                            drs += density_rate(mb, rhoa, rhob, (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry, F)
-                            fp = -mb * (pra + p[ib] / (rhob * rhob)) * F
+                            if mat[ib] != mata:  # the wall acts as fluid a: its density from a's EOS, its volume kept
+                                rhob = eos_density(p[ib], {EB}, eos_prm[mata])
+                                mb = mb * rhob / rho[ib]
+                            fp = pressure_term(ma, mb, rhoa, rhob, pa, p[ib]) * F
                             axs += fp * rx
                             ays += fp * ry
 {SHIFT}'''
@@ -270,15 +311,11 @@ RATES_TAIL = '''\
 {BODY}
                 acc[ia, 0] = axs
                 acc[ia, 1] = ays
-{XSPH_STORE}{ENERGY_STORE}{SHIFT_STORE}            else:
-                acc[ia, 0] = 0.0
-                acc[ia, 1] = 0.0
-            drho[ia] = drs
-'''
+{XSPH_STORE}{ENERGY_STORE}{SHIFT_STORE}'''
 
 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
-             heat=None, shifting=None, variable_h=False) -> tuple[str, list]:
+             heat=None, shifting=None, variable_h=False, pressure_gradient=None, diffusion=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
@@ -297,6 +334,11 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     use(type(kernel), "_kernel", [("F", "kernel_F"), ("W", "kernel_W")])
     if rate:
         use(type(density), "_density", [("rate", "density_rate")])
+    if pressure_gradient is None:
+        from .pressure import Symmetric
+
+        pressure_gradient = Symmetric()
+    use(type(pressure_gradient), "_pgrad", [("term", "pressure_term")])
     use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed"), ("density", "eos_density")])
     if viscosity is not None:
         use(type(viscosity), "_visc", [("accel", "visc_accel")])
@@ -317,10 +359,8 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         use(type(shifting), "_shift", [("weight", "shift_weight"), ("step", "shift_step")])
     shift = SHIFT if shifting is not None else ""
     energy_p = (ENERGY_P if energy is not None else "") + (DIVV + HEAT if heat is not None else "")
-    head = RATES_HEAD.replace("{WALL_A}", WALL_A_RATE if rate else "").replace("{XSPH}", XSPH if xsph is not None else "")
+    head = RATES_HEAD.replace("{XSPH}", XSPH if xsph is not None else "")
     head = head.replace("{ENERGY_P}", energy_p).replace("{SHIFT}", shift)
-    if not rate:  # summation: walls have no rates, and no density rate is summed
-        head = head.replace("if ka != 0 and evolves[ka] == 0:", "if ka != 0:")
     body = [head]
     if viscosity is not None:
         body.append(FLUID_VISC.replace("{ENERGY_V}", ENERGY_V if energy is not None else ""))
@@ -341,11 +381,16 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     source = source.replace("{NEIGHBOURS}", NEIGHBOURS)
     sound = any(getattr(c, "needs_sound_speed", False) for c in (viscosity, heat) if c is not None)
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
-    if not rate:
-        source = "\n".join(line for line in source.split("\n") if "density_rate(" not in line)
+    gravity = ("            gx, gy = body_accel(xa, ya, bf_prm)\n" if body_force is not None
+               else "            gx = 0.0\n            gy = 0.0\n")
+    if rate:
+        dens = DENSITY_RATE.replace("{DIFF_HEAD}", DIFF_HEAD.replace("{GRAVITY}", gravity.replace("            ", "                "))
+                                    if diffusion is not None else "")
+        dens = dens.replace("{DIFF}", DIFF if diffusion is not None else "")
+        source = dens.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{EA}", "e[ia]" if energy is not None else "0.0") + source
+    if diffusion is not None:
+        use(type(diffusion), "_diff", [("term", "diffusion_term")])
     if any(m.extrapolates for m in wall_models):
-        gravity = ("            gx, gy = body_accel(xa, ya, bf_prm)\n" if body_force is not None
-                   else "            gx = 0.0\n            gy = 0.0\n")
         source = (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity)
                   .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
     if not rate or getattr(density.params, "shepard_every", 0):
@@ -353,6 +398,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
     cut = CUT_VARIABLE.replace("{SUPPORT2}", repr(float(kernel.support) ** 2)) if variable_h else CUT_CONSTANT
+    source = source.replace("{EB}", "e[ib]" if energy is not None else "0.0")
     source = source.replace("{CUT}", cut).replace("{HA}", "hh[ia]" if variable_h else "h")
     source = HEADER.format(imports="\n".join(imports)) + eos_src + source
     return source, deps

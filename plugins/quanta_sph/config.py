@@ -113,6 +113,9 @@ class SPHTable(Params):
     kernel: dict[str, Any] = Field(description='e.g. {name = "cubic_spline"}')
     density: dict[str, Any] = Field(default_factory=lambda: {"name": "continuity"})
     eos: dict[str, Any] = Field(description='e.g. {name = "tait", c0 = 10.0}')
+    density_diffusion: dict[str, Any] | None = Field(None, description='e.g. {name = "delta_sph", delta = 0.1}')
+    pressure_gradient: dict[str, Any] = Field(default_factory=lambda: {"name": "symmetric"},
+                                              description='e.g. {name = "colagrossi_landrini"} for two fluids')
     viscosity: dict[str, Any] | None = Field(None, description='e.g. {name = "laminar"}; needed when a fluid has nu > 0')
     velocity_correction: dict[str, Any] | None = Field(None, description='e.g. {name = "xsph", epsilon = 0.5}')
     energy: dict[str, Any] | None = Field(None, description='{name = "energy_equation"}; needed by an EOS of e (ideal_gas)')
@@ -122,7 +125,7 @@ class SPHTable(Params):
     h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
 
 
-SLOTS = ("kernel", "density", "eos", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")
+SLOTS = ("kernel", "density", "density_diffusion", "eos", "pressure_gradient", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")
 
 
 @dataclass
@@ -217,6 +220,11 @@ def validate_sph(sub: dict, core, registry, file: str):
     if table is not None and components.get("heat") is not None and components.get("energy") is None:
         problems.append(Problem(file, "sph.heat.name", components["heat"].name,
                                 "artificial heat acts on the internal energy: add [sph] energy = {name = \"energy_equation\"}"))
+    dens, diff = components.get("density"), components.get("density_diffusion")
+    if table is not None and diff is not None and dens is not None and getattr(dens, "kind", "rate") != "rate":
+        problems.append(Problem(file, "sph.density_diffusion.name", diff.name,
+                                f"density diffusion adds to a density rate; density {dens.name!r} is a summation: use "
+                                '{name = "continuity"} or {name = "multiphase_continuity"}, or drop density_diffusion'))
     spacings = sorted({f.fill.spacing for f in fluids})
     if len(spacings) > 1:
         problems.append(Problem(file, "fluid[*].fill.spacing", spacings,

@@ -37,6 +37,24 @@ class Continuity(Component):
     rate = staticmethod(continuity_rate)
 
 
+@njit(cache=True, fastmath=True)
+def multiphase_continuity_rate(m_b, rho_a, rho_b, vr, F):
+    return rho_a * m_b / rho_b * vr * F
+
+
+class MultiphaseContinuity(Component):
+    """d(rho_a)/dt = rho_a sum_b V_b v_ab . grad_a W_ab, V_b = m_b / rho_b (Colagrossi & Landrini 2003):
+    the velocity divergence weighted by the neighbours' volumes, so a light particle next to
+    heavy ones sees the same divergence as inside its own fluid (the plain continuity sum would
+    scale it by the heavy mass). No density filter: a Shepard sum would mix the fluids' densities."""
+
+    role = "density"
+    name = "multiphase_continuity"
+    summary = "continuity rho_a sum V_b v_ab . grad W, for density jumps (Colagrossi & Landrini 2003)"
+    kind = "rate"
+    rate = staticmethod(multiphase_continuity_rate)
+
+
 class Summation(Component):
     """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles, the particle itself included.
 
@@ -78,3 +96,35 @@ class DensityScaledH(Component):
     def update(self, h, m, rho, kind, h0, h_over_dx) -> float:
         """Set h of the fluid particles in place; returns the largest."""
         return float(density_scaled_h(h, m, rho, kind, h0, h_over_dx, self.params.max_growth))
+
+
+# ---- density diffusion (delta-SPH) -----------------------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def delta_sph_term(rho_a, rho_b, drho_hydro, F, vol_b, h, c, prm):
+    return -2.0 * prm[0] * h * c * (rho_b - rho_a - prm[1] * drho_hydro) * F * vol_b
+
+
+class DeltaSPHParams(Params):
+    delta: float = Field(0.1, gt=0, le=1.0, description="delta (-); 0.1 is the usual value")
+    hydrostatic: bool = Field(True, description="diffuse only the departure from the hydrostatic density difference "
+                                                "rho0 (g . x_ba) / c0^2 (Fourtakas et al. 2019); without it a column at "
+                                                "rest under gravity is diffused out of equilibrium")
+
+
+class DeltaSPH(Component):
+    """Density diffusion (Molteni & Colagrossi 2009): d(rho_a)/dt += 2 delta h c0 sum_b (rho_b - rho_a - drho^H_ab)
+    (x_ba . grad_a W_ab) / r^2 V_b, between fluid particles of the same fluid only (an interface is not
+    diffused); drho^H_ab = rho0 g . x_ba / c0^2 is the hydrostatic part (Fourtakas et al. 2019); c0, rho0 of the fluid."""
+
+    role = "density_diffusion"
+    name = "delta_sph"
+    summary = "delta-SPH density diffusion (Molteni & Colagrossi 2009), same-fluid pairs, hydrostatic correction"
+    Params = DeltaSPHParams
+    examples = [{}, {"delta": 0.05, "hydrostatic": False}]
+    requires = {"sph.density": "it adds to the continuity rate (density = continuity or multiphase_continuity)"}
+    term = staticmethod(delta_sph_term)
+
+    def prm(self) -> np.ndarray:
+        return np.array([self.params.delta, 1.0 if self.params.hydrostatic else 0.0])

@@ -1,7 +1,11 @@
 """Time integration and checks for the SPH phase (component-independent loops).
 
-Leapfrog in kick-drift-kick form, one rate evaluation per step:
-``v += dt/2 a; rho += dt/2 drho; x += dt v`` | rates at the new positions | ``v += dt/2 a; rho += dt/2 drho``.
+Leapfrog in kick-drift-kick form with the density treated like a position (its rate depends
+on the velocities, the acceleration on the density):
+``v += dt/2 a; x += dt v`` | ``rho += dt drho(x, v)`` | rates at the new positions and densities |
+``v += dt/2 a``.  Kicking rho by half steps like v instead (rates of the old velocities) makes
+every acoustic mode grow by 1 + (omega dt)^2 / 8 per step: with no viscosity a fluid at rest
+blows up within a few hundred steps (docs/design.md).
 Only fluid particles move; wall particles whose density evolves integrate rho.
 """
 from __future__ import annotations
@@ -13,16 +17,21 @@ from numba import njit, prange
 
 
 @njit(parallel=True, cache=True)
-def kick(v, rho, a, drho, kind, evolves, dt):
-    """Half a step of velocity (fluid) and density (fluid and evolving walls)."""
+def kick(v, a, kind, dt):
+    """Half a step of velocity (fluid particles)."""
     h = 0.5 * dt
     for i in prange(v.shape[0]):
-        k = kind[i]
-        if k == 0:
+        if kind[i] == 0:
             v[i, 0] += h * a[i, 0]
             v[i, 1] += h * a[i, 1]
-        if evolves[k]:
-            rho[i] += h * drho[i]
+
+
+@njit(parallel=True, cache=True)
+def drift_density(rho, drho, kind, evolves, dt):
+    """A whole step of density (fluid and evolving wall particles)."""
+    for i in prange(rho.shape[0]):
+        if evolves[kind[i]]:
+            rho[i] += dt * drho[i]
 
 
 @njit(parallel=True, cache=True)
@@ -92,4 +101,4 @@ def health(x, v, rho, kind, evolves, mat, rho0, c0, lo, hi, per_x, per_y, rmin, 
     return OK, -1
 
 
-__all__ = ["kick", "kick_energy", "drift", "drift_corrected", "health", "np"]
+__all__ = ["kick", "drift_density", "kick_energy", "drift", "drift_corrected", "health", "np"]

@@ -42,6 +42,7 @@ FIELDS = {
 #: optional [sph] slots: runtime attribute, slot key, what is left out without it
 OPTIONAL_SLOTS = (
     ("viscosity", "viscosity", "viscosity term"),
+    ("diffusion", "density_diffusion", "density diffusion"),
     ("xsph", "velocity_correction", "velocity correction (XSPH)"),
     ("shifting", "shifting", "particle shifting"),
     ("energy", "energy", "energy equation and e, de fields"),
@@ -61,6 +62,9 @@ class SPHRuntime:
         core = scene.core
         comps = cfg.components
         self.kernel, self.density, self.eos, self.viscosity = (comps[s] for s in ("kernel", "density", "eos", "viscosity"))
+        self.pressure_gradient = comps["pressure_gradient"]
+        self.diffusion = comps.get("density_diffusion")
+        self.diff_prm = self.diffusion.prm() if self.diffusion is not None else _EMPTY1
         self.xsph = comps.get("velocity_correction")
         self.energy = comps.get("energy")
         self.heat = comps.get("heat")
@@ -118,8 +122,6 @@ class SPHRuntime:
         self.summation = self.density.kind == "sum"
         self.shepard_every = int(getattr(self.density.params, "shepard_every", 0) or 0)
         self._filter_count = 0
-        # which kinds integrate rho from a rate: all that take part, unless density is a summation
-        self.rho_integrated = np.zeros_like(self.evolves) if self.summation else self.evolves
 
         # particle store
         n_f = [len(x) for x in cfg.fluid_x]
@@ -199,20 +201,22 @@ class SPHRuntime:
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
                                 self.xsph, self.energy, self.heat, self.shifting,
-                                variable_h=self.smoothing is not None)
+                                variable_h=self.smoothing is not None, pressure_gradient=self.pressure_gradient,
+                                diffusion=self.diffusion)
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
         self._snap = None
         self._snap_stamp = (0, 0.0)
         self._rho_spare = None
+        self._wall_mass_set = False
         self._step = 0
         self._time = 0.0
 
     # -- the stages -------------------------------------------------------------------
     def _predict(self, dt):
         st = self.store
-        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
+        I.kick(st["v"], st["a"], st["kind"], dt)
         if self.energy is not None:
             I.kick_energy(st["e"], st["de"], st["kind"], dt)
         if self.xsph is not None:
@@ -238,6 +242,17 @@ class SPHRuntime:
                              self.rc * self.rc, self.h, self._hh(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
                              shepard, out)
         self._rho_spare, st.arrays["rho"] = st.arrays["rho"], out
+
+    def _density_rate(self, dt=0.0):
+        """d(rho)/dt from the positions just drifted and the half-step velocities, then rho += dt drho."""
+        st = self.store
+        g = self.grid
+        self.mod.density_rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+                               self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
+                               st["e"] if self.energy is not None else _EMPTY1, st["m"], st["kind"], st["mat"],
+                               self.eos_prm, self.in_sums, self.evolves, self.bf_prm, self.diff_prm, st["drho"])
+        if dt:
+            I.drift_density(st["rho"], st["drho"], st["kind"], self.evolves, dt)
 
     def _shepard_filter(self, dt=0.0):
         self._filter_count += 1
@@ -285,10 +300,10 @@ class SPHRuntime:
         self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
                        self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
-                       st["mat"], st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm, self.evolves,
+                       st["mat"], self.eos_prm, st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
                        st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, self.shift_prm,
-                       st["v_wall"] if self.extrapolating else _EMPTY2, st["a"], st["drho"],
+                       st["v_wall"] if self.extrapolating else _EMPTY2, st["a"],
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
                        self._divv_out if self.heat is not None else _EMPTY1,
@@ -298,7 +313,7 @@ class SPHRuntime:
 
     def _correct(self, dt):
         st = self.store
-        I.kick(st["v"], st["rho"], st["a"], st["drho"], st["kind"], self.rho_integrated, dt)
+        I.kick(st["v"], st["a"], st["kind"], dt)
         if self.energy is not None:
             I.kick_energy(st["e"], st["de"], st["kind"], dt)
 
@@ -311,7 +326,7 @@ class SPHRuntime:
     def stages(self) -> list[Stage]:
         names = self.component_names()
         walls = [f"wall: {m.name}" for m in self.wall_models]
-        rho_kick = ("" if self.summation else ", rho += dt/2 drho") + (", e += dt/2 de" if self.energy is not None else "")
+        rho_kick = ", e += dt/2 de" if self.energy is not None else ""
         drift = ("x += dt (v + dv_xsph)" if self.xsph is not None else "x += dt v") + \
             (" + dr_shift" if self.shifting is not None else "")
         out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"] +
@@ -328,6 +343,12 @@ class SPHRuntime:
             out.append(Stage("sph", "density", "density_sum", [names["density"]],
                              "summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
                              self._density_sum))
+        else:
+            out.append(Stage("sph", "density", "density_rate", [names["density"]] +
+                             ([f"density_diffusion: {self.diffusion.name}"] if self.diffusion is not None else []) +
+                             [f"wall: {m.name}" for m in self.wall_models if m.in_pressure],
+                             "d(rho)/dt from the drifted positions and half-step velocities; rho += dt drho",
+                             self._density_rate))
         if self.smoothing is not None:
             out.append(Stage("sph", "density", "smoothing_length", [f"smoothing_length: {self.smoothing.name}"],
                          "h_a = h_over_dx sqrt(m_a / rho_a); pairs use (h_a + h_b) / 2", self._smoothing))
@@ -340,7 +361,7 @@ class SPHRuntime:
             models = ", ".join(f"wall: {m.name}" for m in self.wall_models if m.extrapolates)
             out.append(Stage("sph", "eos", "wall_extrapolation", [models],
                              "wall p, rho and no-slip velocity from the fluid neighbours (Adami 2012)", self._wall_extrapolate))
-        terms = ([] if self.summation else [names["density"]]) + ["pressure gradient"]
+        terms = [names["pressure_gradient"]]
         terms += ([names["viscosity"]] if self.viscosity else []) + walls
         if self.energy is not None:
             terms.append(f"energy: {self.energy.name}")
@@ -351,8 +372,7 @@ class SPHRuntime:
         if self.body_force is not None:
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
-                         "one fused gather loop: " + ("" if self.summation else "d(rho)/dt and ")
-                         + "acceleration of each particle", self._rates))
+                         "one fused gather loop: acceleration of each fluid particle", self._rates))
         out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
         out.append(Stage("sph", "check", "blow_up_check", [],
                          "NaN/inf, density ratio, Mach number, particles leaving the domain (run by the loop after each step)"))
@@ -380,13 +400,14 @@ class SPHRuntime:
 
     def component_names(self) -> dict:
         out = {"kernel": f"kernel: {self.kernel.name}", "density": f"density: {self.density.name}",
-               "eos": f"eos: {self.eos.name}"}
+               "eos": f"eos: {self.eos.name}", "pressure_gradient": f"pressure_gradient: {self.pressure_gradient.name}"}
         if self.viscosity is not None:
             out["viscosity"] = f"viscosity: {self.viscosity.name}"
         return out
 
     def components_used(self):
-        used = [("phase", "sph"), ("kernel", self.kernel.name), ("density", self.density.name), ("eos", self.eos.name)]
+        used = [("phase", "sph"), ("kernel", self.kernel.name), ("density", self.density.name), ("eos", self.eos.name),
+                ("pressure_gradient", self.pressure_gradient.name)]
         used += [(getattr(self, attr).role, getattr(self, attr).name) for attr, _, _ in OPTIONAL_SLOTS
                  if getattr(self, attr) is not None]
         used += [("wall", m.name) for m in self.wall_models]
@@ -406,6 +427,16 @@ class SPHRuntime:
         self._pressure()
         if self.extrapolating:
             self._wall_extrapolate()
+            # like the fluid's (m = rho dx^2 of the initial state), an extrapolated wall particle's volume m / rho
+            # is its lattice cell: otherwise volumes next to a wall differ by the compression and the pressure terms
+            # (p_a sum V_b grad W) pull the fluid onto the wall in proportion to p
+            if not self._wall_mass_set:  # once: m = rho0 dx^2 until here
+                st = self.store
+                wall = self.extrap[st["kind"]] == 1
+                st["m"][wall] *= st["rho"][wall] / self.rho0[st["mat"][wall]]
+                self._wall_mass_set = True
+        if not self.summation:
+            self._density_rate()  # the drho field only: rho is the initial state
         self._rates()
         self._save_snapshot(0, 0.0)
 

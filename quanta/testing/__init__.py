@@ -10,13 +10,15 @@ a plugin author runs them on theirs (see ``docs/plugin-authors.md``)::
 """
 from types import SimpleNamespace
 
-from . import bpm, density, energy, eos, kernels, misc, viscosity, walls
+from . import bpm, density, energy, eos, kernels, misc, pressure, viscosity, walls
 
 #: every role and the suite that checks its components: ``SUITES[role].check_all(component)``
 SUITES = {
     "kernel": kernels,
     "eos": eos,
     "density": density,
+    "pressure_gradient": pressure,
+    "density_diffusion": SimpleNamespace(check_all=density.check_diffusion),
     "smoothing_length": SimpleNamespace(check_all=density.check_smoothing_length),
     "viscosity": viscosity,
     "velocity_correction": SimpleNamespace(check_all=viscosity.check_velocity_correction),
@@ -35,4 +37,4 @@ SUITES = {
     "bond_stiffness": SimpleNamespace(check_all=bpm.check_bond_stiffness),
 }
 
-__all__ = ["SUITES", "bpm", "kernels", "eos", "density", "energy", "viscosity", "walls", "misc"]
+__all__ = ["SUITES", "bpm", "kernels", "eos", "density", "pressure", "energy", "viscosity", "walls", "misc"]

@@ -54,3 +54,32 @@ def check_smoothing_length(smoothing, registry=None) -> None:
     assert h[dense] < h[sparse], f"{smoothing.name}: h does not shrink where the density is higher"
     ma = st["m"][:, None] * st["a"]
     assert np.all(np.abs(ma.sum(axis=0)) < 1e-12 * np.abs(ma).sum()), f"{smoothing.name}: momentum not conserved"
+
+
+def _diffusion_only(diffusion, registry, seed):
+    """drho of a stirred box with and without the diffusion component: (box runtime, diffusion part of drho)."""
+    params = diffusion.params.model_dump()
+    data = sph.box_scene(400)
+    sim, ph = sph.build(data, registry)
+    sph.stir(ph, seed=seed, dx_frac=0.0, speed=0.0, drho=0.01)  # on the lattice, at rest: only diffusion acts
+    base = ph.store["drho"].copy()
+    rho = ph.store["rho"].copy()
+    data = sph.box_scene(400, density_diffusion={"name": diffusion.name, **params})
+    sim, ph = sph.build(data, registry)
+    ph.store["rho"][:] = rho
+    ph.prime()
+    return ph, ph.store["drho"] - base
+
+
+def check_diffusion(diffusion, registry=None) -> None:
+    """Density diffusion: nothing on a uniform lattice at rest; on one with a scattered density it
+    conserves sum V drho (mass stays in the density field), and it smooths: sum V (rho - mean) drho < 0."""
+    params = diffusion.params.model_dump()
+    sim, ph = sph.build(sph.box_scene(400, density_diffusion={"name": diffusion.name, **params}), registry)
+    assert np.abs(ph.store["drho"]).max() < 1e-9, f"{diffusion.name}: density diffusion on a uniform lattice"
+    ph, d = _diffusion_only(diffusion, registry, seed=5)
+    st = ph.store
+    vol = st["m"] / st["rho"]
+    assert np.abs(d).max() > 0, f"{diffusion.name}: no diffusion of a scattered density"
+    assert abs(np.sum(vol * d)) < 1e-9 * np.sum(vol * np.abs(d)), f"{diffusion.name}: sum V drho = {np.sum(vol * d)} != 0"
+    assert np.sum(vol * (st["rho"] - st["rho"].mean()) * d) < 0, f"{diffusion.name}: does not smooth the density"
