@@ -174,3 +174,30 @@ def test_adami_walls_hold_a_hydrostatic_column(write_scene):
     assert st["p"][walls].max() > 0.9 * 1000 * 9.81 * 0.5  # the bottom wall carries the column's weight
     sim.run(progress=False)
     assert np.abs(st["v"][st["kind"] == 0]).max() < 0.05
+
+
+def test_an_undamped_sound_wave_keeps_its_amplitude():
+    """A standing sound wave in a periodic box with no viscosity: the leapfrog (rho advanced like a
+    position) keeps its amplitude over 10 periods. The scheme before issue 5 (rho kicked by half steps)
+    grew it by 1 + (omega dt)^2 / 8 per step, about x 2.2 over these 10 periods."""
+    data = periodic_box_scene(400)
+    L = data["domain"]["box"][0][1]
+    data["sph"].pop("viscosity")
+    data["fluid"][0]["nu"] = 0.0
+    data["sph"]["eos"] = {"name": "linear", "c0": 10.0}
+    data["fluid"][0]["density"] = f"1000.0 * (1.0 + 1.0e-3 * cos(2.0 * pi * x / {L}))"
+    sim = Simulation(Scene.from_dict(data))
+    ph = sim.phases[0]
+    ph.prime()
+    st = ph.store
+    dt = ph.stable_dt()
+    period = L / 10.0  # wavelength / c0
+    steps = int(round(period / dt))
+    peaks = []
+    for _ in range(10):
+        peak = 0.0
+        for _ in range(steps):
+            ph.step(dt)
+            peak = max(peak, float(np.abs(st["v"][:, 0]).max()))
+        peaks.append(peak)
+    assert 0.9 < peaks[-1] / peaks[0] < 1.03, peaks

@@ -173,7 +173,7 @@ def plot(paths, out_png):
         i = run.nearest(ts_ / pb["scale"])
         fr = run.frame(i)
         a = fig.add_subplot(gs[j + 1])
-        size = 2.0e3 / sum(len(fr[n]["x"]) for n in ("light", "heavy"))
+        size = 1.5e4 / sum(len(fr[n]["x"]) for n in ("light", "heavy"))
         for name, col in (("light", "#fdae6b"), ("heavy", "#08519c")):
             xy = fr[name]["x"]
             a.scatter(xy[:, 0], xy[:, 1], s=size, c=col, linewidths=0, label=name)

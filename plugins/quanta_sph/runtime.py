@@ -392,8 +392,8 @@ class SPHRuntime:
         if not self.needs_geometry:
             out.append(Skipped("sph", "wall_normal, wall_depth fields", "no wall model needs wall geometry"))
         if not self.summation and not self.shepard_every:
-            out.append(Skipped("sph", "density summation pass", f"density scheme {self.density.name!r} is a rate in the "
-                                                                "pair loop (no Shepard filter: shepard_every = 0)"))
+            out.append(Skipped("sph", "density summation pass", f"density scheme {self.density.name!r} is a rate, in its own "
+                                                                "density_rate pass (no Shepard filter: shepard_every = 0)"))
         else:
             out.append(Skipped("sph", "density rate", f"density scheme {self.density.name!r} sums the density; no rate is integrated"))
         return out
