@@ -35,14 +35,14 @@ def test_two_fluid_box_conserves_momentum_and_mass_over_a_run(form):
         assert st["m"][sel].sum() == mass0[s.name]
 
 
-def two_layer(dx=5e-3):
+def two_layer(dx=5e-3, rho_heavy=1466.0):
     """Heavy (1466) under light (1000) fluid between Adami walls, periodic along x, hydrostatic start,
     with the lock-exchange example's [sph] components."""
     import tomllib
 
     example_sph = tomllib.loads(LOCK.read_text())["sph"]
     L, H = 0.2, 0.16
-    p = "1000.0 + 1000.0 * 9.81 * 0.08 + 1466.0 * 9.81 * (0.08 - y)"
+    p = f"1000.0 + 1000.0 * 9.81 * 0.08 + {rho_heavy} * 9.81 * (0.08 - y)"
     return {
         "run": {"end_time": 0.2, "progress": False},
         "domain": {"box": [[0.0, L], [-0.02, H + 0.02]], "periodic": ["x"]},
@@ -52,7 +52,7 @@ def two_layer(dx=5e-3):
         "fluid": [
             {"name": "light", "rho0": 1000.0, "nu": 1e-6, "fill": {"rectangle": [[0.0, L], [0.08, H]], "spacing": dx},
              "pressure": "1000.0 + 1000.0 * 9.81 * (0.16 - y)"},
-            {"name": "heavy", "rho0": 1466.0, "nu": 1e-6, "fill": {"rectangle": [[0.0, L], [0.0, 0.08]], "spacing": dx},
+            {"name": "heavy", "rho0": rho_heavy, "nu": 1e-6, "fill": {"rectangle": [[0.0, L], [0.0, 0.08]], "spacing": dx},
              "pressure": p},
         ],
         "wall": [{"name": "tank", "model": {"name": "adami", "clamp_negative": False},
@@ -60,13 +60,14 @@ def two_layer(dx=5e-3):
     }
 
 
-def test_stable_two_layers_stay_at_rest():
-    """The hydrostatic start of two layers (density ratio 0.68) is in equilibrium: after 0.2 s
-    (about 1900 steps) no particle moves faster than 1 % of the lock-exchange front speed
-    sqrt(g' H) / 2 = 0.35 m/s, and the interface stays where it was."""
+@pytest.mark.parametrize("rho_heavy", [1466.0, 2000.0])
+def test_stable_two_layers_stay_at_rest(rho_heavy):
+    """The hydrostatic start of two layers (density ratios 0.68 and 0.5) is in equilibrium: after
+    0.2 s (about 1300 steps) no particle moves faster than 1 % of the lock-exchange front speed
+    sqrt(g' H) / 2 = 0.35 m/s (at 0.68), and the interface stays where it was."""
     from quanta.scene import Scene
 
-    sim = Simulation(Scene.from_dict(two_layer()))
+    sim = Simulation(Scene.from_dict(two_layer(rho_heavy=rho_heavy)))
     sim.run(progress=False)
     st = sim.phases[0].store
     fl = st["kind"] == 0

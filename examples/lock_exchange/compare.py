@@ -28,6 +28,19 @@ import quanta
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scene.toml"
 THEORY = json.loads((HERE / "lock_exchange_gamma0.68.json").read_text())["theory"]
+_rows = [r for r in (HERE / "lock_exchange_froude_theory.csv").read_text().splitlines() if r and not r.startswith("#")]
+TABLE = {k: np.array([float(r.split(",")[i]) for r in _rows[1:]]) for i, k in enumerate(_rows[0].split(","))}
+
+
+def theory(gamma: float) -> dict:
+    """Fr_light, Fr_heavy of the two-layer theory at rho_L / rho_H = gamma, linearly interpolated
+    between the table's rows (the scene's 1000 / 1466 = 0.6821: Fr_heavy = 0.6347; 0.6358 at 0.68)."""
+    order = np.argsort(TABLE["gamma"])
+    g = TABLE["gamma"][order]
+    if not g[0] <= gamma <= g[-1]:
+        raise ValueError(f"density ratio {gamma:g} outside the theory table ({g[0]:g}..{g[-1]:g})")
+    return {"light": float(np.interp(gamma, g, TABLE["Fr_L"][order])),
+            "heavy": float(np.interp(gamma, g, TABLE["Fr_H"][order]))}
 STRAY = 3
 WINDOW = (2.1, 4.2)       # t* range of the speed fit
 PICTURES = (0.0, 2.1, 4.2)
@@ -47,7 +60,8 @@ def problem(run) -> dict:
     H = y1 - y0
     gp = g * (heavy["rho0"] - light["rho0"]) / heavy["rho0"]
     return {"gate": gate, "H": H, "g": g, "gprime": gp, "scale": math.sqrt(g / H), "U": math.sqrt(gp * H),
-            "spacing": light["fill"]["spacing"], "rho_L": light["rho0"], "rho_H": heavy["rho0"]}
+            "spacing": light["fill"]["spacing"], "rho_L": light["rho0"], "rho_H": heavy["rho0"],
+            "gamma": light["rho0"] / heavy["rho0"]}
 
 
 def fronts(path) -> dict:
@@ -73,10 +87,11 @@ def froude(fr) -> dict:
     out = {}
     if sel.sum() < 3:
         return out
-    for which, theory in (("heavy", THEORY["Fr_heavy"]), ("light", THEORY["Fr_light"])):
+    th = theory(pb["gamma"])
+    for which in ("heavy", "light"):
         U = np.polyfit(fr["t"][sel], fr[which][sel], 1)[0]
         Fr = U / pb["U"]
-        out[which] = {"U": U, "Fr": Fr, "theory": theory, "error": Fr / theory - 1.0}
+        out[which] = {"U": U, "Fr": Fr, "theory": th[which], "error": Fr / th[which] - 1.0}
     return out
 
 
@@ -112,7 +127,7 @@ def report(path) -> bool:
     fr = fronts(path)
     pb = fr["problem"]
     f = froude(fr)
-    print(f"dx = {pb['spacing'] * 1e3:.3g} mm, H = {pb['H']:.3g} m, g' = {pb['gprime']:.4g} m/s^2, "
+    print(f"dx = {pb['spacing'] * 1e3:.3g} mm, rho_L/rho_H = {pb['gamma']:.3g}, H = {pb['H']:.3g} m, g' = {pb['gprime']:.4g} m/s^2, "
           f"sqrt(g'H) = {pb['U']:.4g} m/s, t* = t x {pb['scale']:.4g}/s")
     if not f:
         print(f"the run does not cover t* = {WINDOW[0]}..{WINDOW[1]}: no speed fit")
@@ -157,15 +172,16 @@ def plot(paths, out_png):
             ax.plot(fr["tstar"], fr[which] / pb["H"], mk, ms=4, mfc="none" if k else None, color=f"C{k}",
                     label=f"{which}, {lab}{extra}")
     ts = np.linspace(0, fr["tstar"].max(), 50)
+    th = theory(pb["gamma"])
     for which, ls in (("heavy", "-"), ("light", "--")):
-        Fr = THEORY[f"Fr_{which}"]
+        Fr = th[which]
         # x/H = Fr sqrt(g'H) t / H = Fr sqrt(g'/g) t*
         ax.plot(ts, Fr * math.sqrt(pb["gprime"] / pb["g"]) * ts, "k" + ls, lw=1,
                 label=f"theory, {which} (Fr {Fr:.3f})")
     ax.axvspan(*WINDOW, color="0.92", zorder=0)
     ax.set_xlabel("t* = t sqrt(g/H)")
     ax.set_ylabel("front distance from the gate / H")
-    ax.set_title("Lock exchange, rho_L/rho_H = 0.68: fronts (speed fitted over the shaded t* range)")
+    ax.set_title(f"Lock exchange, rho_L/rho_H = {pb['gamma']:.3g}: fronts (speed fitted over the shaded t* range)")
     ax.legend(fontsize=7, ncol=2)
     run = quanta.load(paths[0])
     pb = problem(run)
