@@ -152,9 +152,8 @@ def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, 
 '''
 
 DIFF_HEAD = '''\
-            if ka == 0:  # the fluid's reference c0 and rho0: the pair term stays antisymmetric (sum V drho = 0)
-                ca = eos_prm[mata][1]
-                rho0a = eos_prm[mata][0]
+            ca = eos_prm[mata][1]  # the fluid's reference c0 and rho0: the pair term stays antisymmetric (sum V drho = 0)
+            rho0a = eos_prm[mata][0]
 {GRAVITY}'''
 DIFF = '''\
                         if ka == 0 and kb == 0 and mat[ib] == mata:
@@ -384,8 +383,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     gravity = ("            gx, gy = body_accel(xa, ya, bf_prm)\n" if body_force is not None
                else "            gx = 0.0\n            gy = 0.0\n")
     if rate:
-        dens = DENSITY_RATE.replace("{DIFF_HEAD}", DIFF_HEAD.replace("{GRAVITY}", gravity.replace("            ", "                "))
-                                    if diffusion is not None else "")
+        dens = DENSITY_RATE.replace("{DIFF_HEAD}", DIFF_HEAD.replace("{GRAVITY}", gravity) if diffusion is not None else "")
         dens = dens.replace("{DIFF}", DIFF if diffusion is not None else "")
         source = dens.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{EA}", "e[ia]" if energy is not None else "0.0") + source
     if diffusion is not None:
