@@ -76,20 +76,41 @@ def test_stable_two_layers_stay_at_rest(rho_heavy):
     assert st["x"][heavy, 1].max() < 0.08 + 0.5 * 5e-3
 
 
-def test_small_lock_exchange_runs_the_heavy_fluid_under_the_light(tmp_path):
-    """dx = 10 mm (1216 particles) to t* = 3.1: the heavy fluid runs left along the bottom, the
-    light one right along the lid, at speeds of the order of the theory's; mass exact."""
+def run_lock_exchange(tmp_path, dx, extra=()):
     cmp = load_example("lock_exchange")
     out = tmp_path / "lock.h5"
-    ov = ["fluid.light.fill.spacing=0.01", "fluid.heavy.fill.spacing=0.01", "run.end_time=0.4",
-          "run.output_times=[]", "run.output_every=0.05", "run.progress=false"]
+    ov = [f"fluid.light.fill.spacing={dx}", f"fluid.heavy.fill.spacing={dx}", "run.progress=false", *extra]
     Simulation(load_scene(LOCK, overrides=ov)).run(output=out, progress=False)
+    return cmp, out
+
+
+def check_fronts_and_conservation(cmp, out, limit):
     fr = cmp.fronts(out)
-    assert fr["heavy"][-1] > 0.5 * fr["problem"]["H"] and fr["light"][-1] > 0.5 * fr["problem"]["H"]
     f = cmp.froude(fr)
-    for which in ("heavy", "light"):  # coarse: within a factor of two of the theory, not the 15 % of the example
-        assert 0.5 < f[which]["Fr"] / f[which]["theory"] < 1.5, (which, f[which])
+    for which in ("heavy", "light"):
+        assert abs(f[which]["error"]) <= limit, (which, f[which])
     c = cmp.conservation(out)
-    assert c["light"]["mass"] == 0.0 and c["heavy"]["mass"] == 0.0
-    assert c["light"]["particles"][0] == c["light"]["particles"][1]
+    for name in ("light", "heavy"):
+        assert c[name]["mass"] == 0.0 and c[name]["particles"][0] == c[name]["particles"][1]
+        assert abs(c[name]["volume"]) < 5e-3, (name, c[name])
     assert c["momentum"]["mass_history"] < 1e-14
+    return fr
+
+
+def test_lock_exchange_at_5_mm(tmp_path):
+    """The example at dx = 5 mm (4864 fluid particles, about 20 s): both front Froude numbers within
+    15 % of the two-layer theory (measured -10.2 % heavy, -0.4 % light), mass of each fluid exact,
+    its volume within 0.5 %; the plot with the pictures at t* = 0, 2.1, 4.2 is written."""
+    cmp, out = run_lock_exchange(tmp_path, 0.005)
+    fr = check_fronts_and_conservation(cmp, out, 0.15)
+    assert fr["heavy"][-1] > fr["problem"]["H"]  # the heavy fluid ran more than H under the light one
+    png = tmp_path / "lock.png"
+    cmp.plot([out], png)
+    assert png.stat().st_size > 20000
+
+
+@pytest.mark.validation
+def test_lock_exchange_default_resolution(tmp_path):
+    """The example as it stands (dx = 2.5 mm, about 130 s): both within 15 % (measured -7.1 %, +4.7 %)."""
+    cmp, out = run_lock_exchange(tmp_path, 0.0025)
+    check_fronts_and_conservation(cmp, out, 0.15)
