@@ -201,3 +201,13 @@ def test_an_undamped_sound_wave_keeps_its_amplitude():
             peak = max(peak, float(np.abs(st["v"][:, 0]).max()))
         peaks.append(peak)
     assert 0.9 < peaks[-1] / peaks[0] < 1.03, peaks
+
+
+def test_lattice_stability_bench_tells_stable_from_unstable():
+    """`quanta bench sph-lattice-stability`: under 4000 Pa a square lattice with Wendland C2 grows
+    from a 1e-9 dx seed at h = 1.3 dx and stays at rest at h = 2 dx (docs/stability.md)."""
+    from quanta_sph.bench import lattice_stability
+
+    lines = list(lattice_stability(kernels="wendland_c2", h_over_dx="1.3,2.0", time_s=0.3))
+    rows = {float(line.split()[1]): line.split()[-1] for line in lines[2:]}
+    assert rows == {1.3: "unstable", 2.0: "stable"}, lines

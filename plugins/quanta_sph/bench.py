@@ -44,7 +44,7 @@ def sph_throughput(n: int = 40000, threads: int | None = None, steps: int = 200)
     st["v"][:] = rng.normal(0.0, 0.05, size=st["v"].shape)  # stir: 0.5 % of c0, neighbours change
     ph.prime()
     stages = [(s.slot, s.run) for s in sim.plan.stages if s.run is not None]
-    part = {"neighbours": "neighbour search", "rates": "pair loop"}
+    part = {"neighbours": "neighbour search", "density": "density pass", "rates": "pair loop"}
     timer = StageTimer()
     for _ in range(3):  # warm up (compilation happened in prime)
         dt = sim.stable_dt()
@@ -61,11 +61,59 @@ def sph_throughput(n: int = 40000, threads: int | None = None, steps: int = 200)
     shares = timer.shares()
     yield f"particles: {st.n}  steps: {steps}  threads: {numba.get_num_threads()}  (set-up incl. compile {setup:.2f} s)"
     yield f"particle-steps/s: {rate:.4g}"
-    yield "time share: " + ", ".join(f"{k} {shares.get(k, 0.0):.1%}" for k in ("neighbour search", "pair loop", "rest"))
+    yield "time share: " + ", ".join(f"{k} {shares.get(k, 0.0):.1%}" for k in ("neighbour search", "density pass", "pair loop", "rest"))
     yield f"wall time per step: {wall / steps * 1e3:.3f} ms"
 
 
+def lattice_stability(n: int = 400, threads: int | None = None, steps: int | None = None, pressure: float = 4000.0,
+                      time_s: float = 0.5, kernels: str = "cubic_spline,gaussian,quintic,wendland_c2",
+                      h_over_dx: str = "1.3,1.6,2.0"):
+    """A square lattice at rest under a uniform pressure (Tait background pressure, no gravity, no
+    viscosity), seeded with 1e-9 dx of random displacement: the largest speed at half of ``time_s``
+    and at its end, per kernel and h / dx. A stable arrangement stays near the seed's level (about
+    1e-8 m/s); an unstable one grows exponentially until the lattice has rearranged."""
+    import numba
+
+    from quanta.errors import QuantaError
+    from quanta.scene import Scene
+    from quanta.simulation import Simulation
+
+    if steps is not None:
+        raise QuantaError(f"sph-lattice-stability runs {time_s:g} s of simulated time per case; --steps does not apply")
+    if threads:
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    yield f"square lattice, {n} particles, dx = 5 mm, Tait c0 = 15 m/s, uniform p = {pressure:g} Pa, {time_s:g} s"
+    yield f"{'kernel':>13} {'h/dx':>5} {'max |v| at T/2':>15} {'at T (m/s)':>11} {'ratio':>9}  verdict (unstable: above 1e-6 m/s or x10)"
+    for kernel in kernels.split(","):
+        for hdx in (float(v) for v in h_over_dx.split(",")):
+            data = periodic_box_scene(n, dx=5e-3, c0=15.0)
+            data["sph"].update(kernel={"name": kernel}, h_over_dx=hdx,
+                               eos={"name": "tait", "c0": 15.0, "background_pressure": pressure})
+            data["sph"].pop("viscosity")
+            data["fluid"][0]["nu"] = 0.0
+            data["fluid"][0]["pressure"] = pressure
+            sim = Simulation(Scene.from_dict(data, source="<sph-lattice-stability>"))
+            ph = sim.phases[0]
+            st = ph.store
+            st["x"][:] += np.random.default_rng(1).uniform(-1e-9, 1e-9, st["x"].shape) * 5e-3
+            ph._wrap(0.0)
+            ph.prime()
+            t, half = 0.0, None
+            while t < time_s:
+                dt = ph.stable_dt()
+                ph.step(dt)
+                t += dt
+                if half is None and t >= 0.5 * time_s:
+                    half = (t, float(np.abs(st["v"]).max()))
+            vmax = float(np.abs(st["v"]).max())
+            ratio = vmax / max(half[1], 1e-300)
+            verdict = "unstable" if vmax > 1e-6 or ratio > 10.0 else "stable"
+            yield f"{kernel:>13} {hdx:5.2f} {half[1]:15.3e} {vmax:11.3e} {ratio:9.3g}  {verdict}"
+
+
 BENCHMARKS = {
+    "sph-lattice-stability": Benchmark(
+        "square lattice at rest under a uniform pressure: growth of the largest speed per kernel and h/dx", lattice_stability),
     "sph-throughput": Benchmark(
         "SPH cycle (cubic spline, continuity, Tait, laminar) on a periodic box: particle-steps/s and time shares",
         sph_throughput),
