@@ -185,6 +185,7 @@ def plot(paths, out_png):
     ax.legend(fontsize=7, ncol=2)
     run = quanta.load(paths[0])
     pb = problem(run)
+    first = fronts(paths[0])
     for j, ts_ in enumerate(PICTURES):
         i = run.nearest(ts_ / pb["scale"])
         fr = run.frame(i)
@@ -193,6 +194,9 @@ def plot(paths, out_png):
         for name, col in (("light", "#fdae6b"), ("heavy", "#08519c")):
             xy = fr[name]["x"]
             a.scatter(xy[:, 0], xy[:, 1], s=size, c=col, linewidths=0, label=name)
+        k = int(np.argmin(np.abs(first["t"] - run.times[i])))  # the tracked fronts: heavy at the bottom, light at the lid
+        a.plot([pb["gate"] - first["heavy"][k]], [0.0], "k^", ms=5, clip_on=False)
+        a.plot([pb["gate"] + first["light"][k]], [pb["H"]], "kv", ms=5, clip_on=False)
         a.set_aspect("equal")
         a.set_xlim(0, 2 * pb["gate"])
         a.set_ylim(0, pb["H"])
@@ -200,7 +204,8 @@ def plot(paths, out_png):
         a.set_yticks([])
         a.set_ylabel(f"t* = {run.times[i] * pb['scale']:.2f}", fontsize=8)
         if j == 0:
-            a.set_title(f"dx = {pb['spacing'] * 1e3:.3g} mm: light (orange) and heavy (blue) particles", fontsize=9)
+            a.set_title(f"dx = {pb['spacing'] * 1e3:.3g} mm: light (orange) and heavy (blue) particles; triangles: the tracked fronts",
+                        fontsize=9)
     fig.tight_layout()
     fig.savefig(out_png)
     plt.close(fig)
