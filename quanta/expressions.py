@@ -27,20 +27,21 @@ class ExpressionError(ValueError):
     pass
 
 
-def check(text: str) -> ast.Expression:
-    """Parse ``text`` and check that it only uses what is allowed; returns the tree."""
+def check(text: str, names=()) -> ast.Expression:
+    """Parse ``text`` and check that it only uses what is allowed (plus the scalar ``names`` its
+    context provides, e.g. a fluid's ``rho0``); returns the tree."""
     try:
         tree = ast.parse(text, mode="eval")
     except SyntaxError as exc:
         raise ExpressionError(f"not a valid expression ({exc.msg})") from None
-    allowed = ", ".join(VARIABLES + tuple(CONSTANTS)) + "; functions " + ", ".join(FUNCTIONS)
+    allowed = ", ".join(VARIABLES + tuple(CONSTANTS) + tuple(names)) + "; functions " + ", ".join(FUNCTIONS)
     for node in ast.walk(tree):
         if isinstance(node, (ast.Expression, ast.BinOp, ast.UnaryOp, ast.Compare, ast.Load)) or isinstance(node, _OPS):
             continue
         if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
             continue
         if isinstance(node, ast.Name):
-            if node.id in VARIABLES or node.id in CONSTANTS or node.id in FUNCTIONS:
+            if node.id in VARIABLES or node.id in CONSTANTS or node.id in FUNCTIONS or node.id in names:
                 continue
             raise ExpressionError(f"unknown name {node.id!r}; allowed: {allowed}")
         if isinstance(node, ast.Call):
@@ -51,12 +52,14 @@ def check(text: str) -> ast.Expression:
     return tree
 
 
-def evaluate(value, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """A number or an expression string evaluated at positions (x, y); returns float64 like x."""
+def evaluate(value, x: np.ndarray, y: np.ndarray, names: dict | None = None) -> np.ndarray:
+    """A number or an expression string evaluated at positions (x, y), with the scalar ``names``
+    (e.g. ``{"rho0": 1000.0}``) defined; returns float64 like x."""
     if isinstance(value, (int, float)):
         return np.full(x.shape, float(value))
-    tree = check(value)
-    env = {"x": x, "y": y, **CONSTANTS, **FUNCTIONS}
+    names = names or {}
+    tree = check(value, tuple(names))
+    env = {"x": x, "y": y, **CONSTANTS, **FUNCTIONS, **names}
     with np.errstate(all="ignore"):
         out = eval(compile(tree, "<expression>", "eval"), {"__builtins__": {}}, env)  # noqa: S307 - checked tree
     out = np.broadcast_to(np.asarray(out, dtype=np.float64), x.shape).copy()

@@ -54,3 +54,14 @@ def test_bad_expression_in_a_scene_names_the_key():
     data["fluid"][0]["density"] = "1000*(1 + 5*x/x)"
     with pytest.raises(SceneError, match=r"fluid\[0\].density.*outside the \[limits\] density ratios"):
         Scene.from_dict(data)
+
+
+def test_fluid_expressions_may_use_their_own_rho0():
+    """`rho0` in a [[fluid]] expression is that fluid's reference density, so a hydrostatic
+    start follows a `--set fluid.NAME.rho0=...` override; elsewhere the name is refused."""
+    from quanta.expressions import ExpressionError, check, evaluate
+
+    x = np.array([0.0, 1.0])
+    assert np.allclose(evaluate("rho0 * 9.81 * (1.0 - y)", x, x, {"rho0": 2000.0}), [2000.0 * 9.81, 0.0])
+    with pytest.raises(ExpressionError, match="unknown name 'rho0'"):
+        check("rho0 * y")

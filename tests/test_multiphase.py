@@ -109,6 +109,18 @@ def test_lock_exchange_at_5_mm(tmp_path):
     assert png.stat().st_size > 20000
 
 
+def test_heavier_fluid_by_override_starts_hydrostatic():
+    """`--set fluid.heavy.rho0=2000.0` alone gives the density ratio 0.5 a hydrostatic start: the
+    heavy fluid's pressure expression uses its own rho0."""
+    sc = load_scene(LOCK, overrides=["fluid.heavy.rho0=2000.0", "fluid.light.fill.spacing=0.01",
+                                     "fluid.heavy.fill.spacing=0.01"])
+    sim = Simulation(sc)
+    st = sim.phases[0].store
+    heavy = st["set"] == 1
+    p = sim.phases[0].eos.pressure_ref(st["rho"][heavy], sim.phases[0].eos_prm[1])
+    assert np.allclose(p, 1000.0 + 2000.0 * 9.81 * (0.16 - st["x"][heavy, 1]), rtol=1e-9)
+
+
 @pytest.mark.validation
 def test_lock_exchange_default_resolution(tmp_path):
     """The example as it stands (dx = 2.5 mm, about 130 s): both within 15 % (measured -7.1 %, +4.7 %)."""

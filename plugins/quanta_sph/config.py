@@ -42,6 +42,10 @@ class FillConfig(Params):
         return self
 
 
+#: scalar names a [[fluid]] expression may use besides x, y: the fluid's own reference density
+FLUID_NAMES = ("rho0",)
+
+
 class FluidConfig(Params):
     """``[[fluid]]``: one named fluid set."""
 
@@ -57,7 +61,7 @@ class FluidConfig(Params):
                                                          "(an EOS of e only; default from pressure, else the EOS's e0)")
 
     _expressions = field_validator("velocity", "pressure", "density", "energy")(
-        classmethod(lambda cls, v: check_expressions(v)))
+        classmethod(lambda cls, v: check_expressions(v, FLUID_NAMES)))
 
     @model_validator(mode="after")
     def _one_initial_state(self):
@@ -324,8 +328,9 @@ def validate_sph(sub: dict, core, registry, file: str):
     fluid_v, fluid_rho, fluid_e = [], [], []
     for i, (f, xs) in enumerate(zip(fluids, fluid_x)):
         X, Y = xs[:, 0], xs[:, 1]
+        own = {"rho0": f.rho0}
         try:
-            v = np.column_stack([evaluate(f.velocity[0], X, Y), evaluate(f.velocity[1], X, Y)])
+            v = np.column_stack([evaluate(f.velocity[0], X, Y, own), evaluate(f.velocity[1], X, Y, own)])
         except ExpressionError as exc:
             problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity), str(exc)))
             continue
@@ -337,25 +342,25 @@ def validate_sph(sub: dict, core, registry, file: str):
             if eos is not None and eos.needs_energy:
                 key = "density"
                 if f.density is not None:
-                    rho = evaluate(f.density, X, Y)
+                    rho = evaluate(f.density, X, Y, own)
                 key = "energy"
                 if f.energy is not None:
-                    energy = evaluate(f.energy, X, Y)
+                    energy = evaluate(f.energy, X, Y, own)
                 elif f.pressure is not None:
                     key = "pressure"
-                    energy = eos.energy(rho, evaluate(f.pressure, X, Y), prm)
+                    energy = eos.energy(rho, evaluate(f.pressure, X, Y, own), prm)
                 else:
                     energy[:] = eos.reference_energy(f.rho0)
             else:
                 if f.energy is not None:
                     key = "energy"
-                    energy = evaluate(f.energy, X, Y)
+                    energy = evaluate(f.energy, X, Y, own)
                 if f.density is not None:
                     key = "density"
-                    rho = evaluate(f.density, X, Y)
+                    rho = evaluate(f.density, X, Y, own)
                 elif f.pressure is not None and eos is not None:
                     key = "pressure"
-                    rho = np.array([eos.density(p, 0.0, prm) for p in evaluate(f.pressure, X, Y)])
+                    rho = np.array([eos.density(p, 0.0, prm) for p in evaluate(f.pressure, X, Y, own)])
         except ExpressionError as exc:
             problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key), str(exc)))
             continue

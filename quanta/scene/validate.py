@@ -187,14 +187,15 @@ def list_of_tables(raw, key: str, file: str):
     return raw, []
 
 
-def check_expressions(value):
-    """A pydantic field check: every string in ``value`` (a value or a list) is a safe expression."""
+def check_expressions(value, names=()):
+    """A pydantic field check: every string in ``value`` (a value or a list) is a safe expression
+    (which may also use the scalar ``names`` of its context)."""
     from ..expressions import ExpressionError, check
 
     for item in value if isinstance(value, list) else [value]:
         if isinstance(item, str):
             try:
-                check(item)
+                check(item, names)
             except ExpressionError as exc:
                 raise ValueError(f"{item!r}: {exc}") from None
     return value
