@@ -25,6 +25,13 @@ from quanta.neighbors import neighbour_cell
 '''
 
 EOS_AND_LIMITS = '''
+@njit(cache=True, fastmath=True)
+def wall_seen_by(m_w, rho_w, p_w, e_w, prm_a):
+    """A wall particle as a particle of another fluid a sees it (continuity and pressure terms alike):
+    its density from a's EOS at the wall pressure, its volume m_w / rho_w kept; returns (mass, density)."""
+    rho = eos_density(p_w, e_w, prm_a)
+    return m_w * rho / rho_w, rho
+
 @njit(parallel=True, fastmath=True, cache=True)
 def pressure(rho, e, mat, eos_prm, p, cs):
     for i in prange(rho.shape[0]):
@@ -143,9 +150,8 @@ def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, 
                         mb = m[ib]
                         rhob = rho[ib]
 {DIFF}
-                        if kb != 0 and mat[ib] != mata:  # the wall acts as fluid a (as in the pressure term)
-                            rhob = eos_density(p[ib], {EB}, eos_prm[mata])
-                            mb = mb * rhob / rho[ib]
+                        if kb != 0 and mat[ib] != mata:
+                            mb, rhob = wall_seen_by(mb, rhob, p[ib], {EB}, eos_prm[mata])
                         drs += density_rate(mb, rhoa, rhob, (vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry,
                                             kernel_F(math.sqrt(r2), hp))
             drho[ia] = drs
@@ -279,9 +285,8 @@ WALL_HEAD = '''\
 '''
 WALL_PRESSURE = '''\
                             rhob = rho[ib]
-                            if mat[ib] != mata:  # the wall acts as fluid a: its density from a's EOS, its volume kept
-                                rhob = eos_density(p[ib], {EB}, eos_prm[mata])
-                                mb = mb * rhob / rho[ib]
+                            if mat[ib] != mata:
+                                mb, rhob = wall_seen_by(mb, rhob, p[ib], {EB}, eos_prm[mata])
                             fp = pressure_term(ma, mb, rhoa, rhob, pa, p[ib]) * F
                             axs += fp * rx
                             ays += fp * ry
@@ -314,7 +319,7 @@ RATES_TAIL = '''\
 
 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
-             heat=None, shifting=None, variable_h=False, pressure_gradient=None, diffusion=None) -> tuple[str, list]:
+             heat=None, shifting=None, variable_h=False, *, pressure_gradient, diffusion=None) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
@@ -333,10 +338,6 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     use(type(kernel), "_kernel", [("F", "kernel_F"), ("W", "kernel_W")])
     if rate:
         use(type(density), "_density", [("rate", "density_rate")])
-    if pressure_gradient is None:
-        from .pressure import Symmetric
-
-        pressure_gradient = Symmetric()
     use(type(pressure_gradient), "_pgrad", [("term", "pressure_term")])
     use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed"), ("density", "eos_density")])
     if viscosity is not None:
