@@ -3,6 +3,8 @@
 Each kernel component provides, for the hot loop, ``W(r, h)`` and
 ``F(r, h) = (1/r) dW/dr`` (so that grad_a W_ab = x_ab F), both ``@njit`` scalar
 functions, and NumPy reference versions ``W_ref`` / ``dWdr_ref`` for the tests.
+F must be finite for every r >= 0, r = 0 and subnormal r included (its limit at r = 0 is
+d2W/dr2 there): no kernel divides by r where q = r / h can be below 1.
 ``support`` is the support radius over h.
 """
 from __future__ import annotations
@@ -143,20 +145,20 @@ def quintic_W(r, h):
 @njit(cache=True, fastmath=True)
 def quintic_F(r, h):
     q = r / h
-    if q >= 3.0 or q == 0.0:
-        if q == 0.0:
-            # limit of (1/r) dW/dr at r -> 0: (1/h^2) d2W/dq2 / h^2 at q = 0
-            return _Q2 / (h * h * h * h) * (20.0 * 27.0 - 120.0 * 8.0 + 300.0)
+    if q >= 3.0:
         return 0.0
+    s = _Q2 / (h * h * h * h)
+    if q < 1.0:
+        # dW/dq = -5 (3-q)^4 + 30 (2-q)^4 - 75 (1-q)^4 = q (-120 + 120 q^2 - 50 q^3) here, so
+        # F = s (-120 + 120 q^2 - 50 q^3) with no division by r: finite down to r = 0 and
+        # subnormal r (d / r was 0 / 5e-324 = NaN under fastmath), and no cancellation near 0
+        return s * (-120.0 + q * q * (120.0 - 50.0 * q))
     t3 = 3.0 - q
     d = -5.0 * t3 * t3 * t3 * t3
     if q < 2.0:
         t2 = 2.0 - q
         d += 30.0 * t2 * t2 * t2 * t2
-        if q < 1.0:
-            t1 = 1.0 - q
-            d -= 75.0 * t1 * t1 * t1 * t1
-    return _Q2 / (h * h * h) * d / r
+    return s * d / q  # q >= 1 here
 
 
 class Quintic(Kernel):
