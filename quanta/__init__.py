@@ -7,6 +7,11 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+# before anything imports numba: its cache goes to ~/.cache/quanta/jit/numba, not site-packages
+from .compile import default_numba_cache_dir as _default_numba_cache_dir  # noqa: E402
+
+_default_numba_cache_dir()
+
 from .hookspecs import hookimpl  # noqa: E402
 
 

@@ -23,12 +23,43 @@ from types import ModuleType
 _loaded: dict[str, ModuleType] = {}
 
 
+def _cache_root() -> Path:
+    root = os.environ.get("QUANTA_CACHE_DIR")
+    return Path(root) if root else Path.home() / ".cache" / "quanta" / "jit"
+
+
 def cache_dir() -> Path:
     """Where generated modules live: ``$QUANTA_CACHE_DIR`` or ``~/.cache/quanta/jit``."""
-    root = os.environ.get("QUANTA_CACHE_DIR")
-    path = Path(root) if root else Path.home() / ".cache" / "quanta" / "jit"
+    path = _cache_root()
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def numba_cache_dir() -> Path:
+    """Where numba's on-disk cache goes unless ``NUMBA_CACHE_DIR`` is set: ``numba/`` in
+    :func:`cache_dir` (``~/.cache/quanta/jit/numba`` by default)."""
+    return _cache_root().absolute() / "numba"
+
+
+def default_numba_cache_dir() -> None:
+    """Set ``NUMBA_CACHE_DIR`` to :func:`numba_cache_dir` unless the user has set it (to anything).
+
+    Run by ``quanta/__init__.py`` before anything in quanta or its plugins imports numba, which
+    reads the variable when first imported. Without it numba writes its ``*.nbi`` / ``*.nbc``
+    files into ``__pycache__`` beside each source file, i.e. into an installed package's
+    folders in site-packages; pip does not remove those on uninstall, and the leftover
+    ``quanta/__pycache__`` then shadows an editable install as an empty namespace package.
+    """
+    if "NUMBA_CACHE_DIR" in os.environ:
+        return
+    try:
+        path = numba_cache_dir()
+    except RuntimeError:  # no home directory: leave numba's own default
+        return
+    os.environ["NUMBA_CACHE_DIR"] = str(path)
+    config = sys.modules.get("numba.core.config")
+    if config is not None:  # numba was imported first: have it read the environment again
+        config.reload_config()
 
 
 def _versions() -> str:
