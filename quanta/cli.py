@@ -67,12 +67,15 @@ def run(scene, output, overrides, progress, threads):
 @click.argument("scene", type=click.Path(dir_okay=False))
 @_set_option
 def plan(scene, overrides):
-    """Print the calculation cycle SCENE would run, and what was left out and why."""
+    """Print the calculation cycle SCENE would run, each phase's step at t = 0, and what was left out and why."""
     from .scene import load_scene
     from .simulation import Simulation
 
     sim = Simulation(load_scene(scene, overrides=list(overrides)))
     click.echo(sim.plan.describe())
+    click.echo("Steps at t = 0:")
+    for line in sim.describe_steps():
+        click.echo(f"  {line}")
 
 
 @main.command()

@@ -18,9 +18,9 @@ CYCLE = (
     "density",      # summation density passes
     "eos",          # pressure from density
     "rates",        # SPH pair loop
-    "contacts",     # BPM contacts and bonds
-    "coupling",     # interaction between phases
+    "contacts",     # BPM contacts and bonds (a sub-cycling phase's whole sub-steps)
     "correct",      # second half of the integrator
+    "coupling",     # interaction between phases at the synchronised end of the step; held over the next
     "check",        # blow-up detection
 )
 
@@ -36,6 +36,12 @@ class Stage:
         components: the components it runs, as ``"role: name"`` strings.
         detail: what it does, for ``quanta plan``.
         run: called with the step ``dt`` (s).
+        batch: for a stage that runs whole steps in compiled code: ``batch(t_until, max_steps, step)``
+            runs up to ``max_steps`` adaptive steps without passing ``t_until`` and returns
+            (steps, last dt).  When every stage of the plan has one (a lone BPM phase) the loop
+            calls it instead of ``run`` (batches of :data:`quanta.simulation.BATCH_STEPS`).
+        substeps: what runs inside the stage at each of its sub-steps, for ``quanta plan``.
+        subcycles: the phase whose sub-steps these are, when it may sub-cycle inside the loop's step.
     """
 
     phase: str
@@ -44,6 +50,9 @@ class Stage:
     components: list[str] = field(default_factory=list)
     detail: str = ""
     run: Callable[[float], None] | None = None
+    batch: Callable | None = None
+    substeps: list[str] = field(default_factory=list)
+    subcycles: object = None
 
 
 @dataclass
@@ -58,19 +67,32 @@ class Plan:
     stages: list[Stage]
     skipped: list[Skipped]
     fields: dict[str, list[str]] = field(default_factory=dict)  # phase -> allocated fields
+    #: how the phases are stepped (written by the simulation): lines for ``quanta plan``
+    stepping: list[str] = field(default_factory=list)
 
     @classmethod
-    def merge(cls, phases) -> "Plan":
+    def merge(cls, phases, extra=(), skipped_extra=()) -> "Plan":
+        """The stages of ``phases`` and ``extra`` stages (coupling) in cycle order."""
         stages, skipped, fields = [], [], {}
         for ph in phases:
             stages += ph.stages()
             skipped += ph.skipped()
-            fields[ph.name] = sorted(ph.store.arrays)
+            store = getattr(ph, "store", None)
+            if store is not None:
+                fields[ph.name] = sorted(store.arrays)
+        stages += list(extra)
+        skipped += list(skipped_extra)
         for s in stages:
             if s.slot not in CYCLE:
                 raise ValueError(f"stage {s.name!r} of phase {s.phase!r} has unknown slot {s.slot!r}")
         stages.sort(key=lambda s: CYCLE.index(s.slot))  # stable: a phase's order within a slot is kept
         return cls(stages, skipped, fields)
+
+    @property
+    def batched(self) -> bool:
+        """True when every stage that runs has a compiled batch path (the loop runs it in batches)."""
+        running = [s for s in self.stages if s.run is not None]
+        return bool(running) and all(s.batch is not None for s in running)
 
     def describe(self) -> str:
         lines = ["Calculation cycle, per step:"]
@@ -79,6 +101,11 @@ class Plan:
             lines.append(f"  {i:2d}. {s.phase}.{s.name}{comps}")
             if s.detail:
                 lines.append(f"      {s.detail}")
+            for j, sub in enumerate(s.substeps, 1):
+                lines.append(f"      {i}.{j} {sub}")
+        if self.stepping:
+            lines.append("Stepping:")
+            lines += [f"  {line}" for line in self.stepping]
         lines.append("Left out:")
         if not self.skipped:
             lines.append("  (nothing)")

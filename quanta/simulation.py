@@ -1,20 +1,26 @@
 """The run loop: small on purpose.
 
-A :class:`Simulation` builds one runtime per phase present in the scene, merges
-their stages into a :class:`~quanta.plan.Plan`, and steps: choose dt (the smallest
-stable step of all phases, cut to land on the next output time), run the stages in
-cycle order, check for blow-up, then let observers (the writer, the progress bar)
-act on their triggers.  Ctrl-C finishes the current step, writes the state and
-closes the file; a blow-up writes the last good state and stops with a message.
+A :class:`Simulation` builds one runtime per phase present in the scene (each a
+:class:`quanta.phase.Phase`), the coupling stages of its ``[[coupling]]`` entries, merges
+their stages into a :class:`~quanta.plan.Plan`, and steps.  The plan is what runs:
 
-A scene with a single phase that offers ``advance(t_until, max_steps, step)`` (whole
-steps in compiled code, never passing ``t_until``; returns ``(steps, last dt)``) runs
-in batches of up to :data:`BATCH_STEPS` steps between the loop's checks; the step
-that lands on an output time is then an ordinary one.  A phase may offer
-``finished()``: a message once it is done (e.g. a static problem at rest), which
-ends the run as completed, and ``history()``: a dict of named scalars (platen forces,
-broken bonds, energies) recorded every ``[run].history_every`` (s) or
-``history_every_steps`` into ``/history`` of the run file.
+* **One step of the loop.**  dt is the smallest stable step of the phases that do not
+  sub-cycle, cut to land on the next output time; the stages then run in cycle order.
+  A phase that can sub-cycle (:attr:`Phase.subcycles`, the BPM phase) and whose own stable
+  step is more than :data:`SUBCYCLE_RATIO` times smaller runs ``N = ceil(dt / dt_own)``
+  equal sub-steps inside its stage, with the coupling forces held; otherwise every phase
+  takes the common, smaller step (``[run].subcycling = "off"`` forces that).  The coupling
+  stages run at the end of the step, when all phases are at the same time.
+* **Batches.**  When every stage of the plan has a compiled batch path (a lone BPM phase),
+  the loop runs up to :data:`BATCH_STEPS` adaptive steps per call between its checks; the
+  step that lands on an output time is then an ordinary one.
+
+After each step the loop checks every phase for blow-up, keeps a snapshot of *all*
+phases every :data:`SNAPSHOT_EVERY` steps (the last good state written on a blow-up), and
+lets observers (the writer, the progress bar) act on their triggers.  Ctrl-C finishes the
+current step, writes the state and closes the file.  A phase may offer ``finished()`` (a
+message once done: a static problem at rest) and ``history()`` (named scalars recorded every
+``[run].history_every`` or ``history_every_steps`` into ``/history``).
 """
 from __future__ import annotations
 
@@ -25,6 +31,7 @@ import time as _time
 from dataclasses import dataclass
 
 from . import __version__
+from .coupling import build_couplings
 from .errors import SimulationError
 from .plan import Plan
 from .scene import Scene
@@ -44,6 +51,10 @@ class RunResult:
 
 #: most steps a phase with a compiled ``advance`` runs between two checks of the loop
 BATCH_STEPS = 200
+#: a sub-cycling phase whose stable step is more than this many times smaller than the loop's sub-cycles
+SUBCYCLE_RATIO = 2.0
+#: steps of the loop between two snapshots of the last good state (a batch counts as one)
+SNAPSHOT_EVERY = 10
 
 
 class Simulation:
@@ -60,11 +71,28 @@ class Simulation:
         for name, config in scene.phases.items():
             phase_cls = reg.get("phase", name)
             self.phases.append(phase_cls.build(scene, config))
-        self.plan = Plan.merge(self.phases)
+        coupling_stages, self.couplings, coupling_skipped = build_couplings(scene, self.phases)
+        self._coupling = [s.run for s in coupling_stages]
+        self.plan = Plan.merge(self.phases, coupling_stages, coupling_skipped)
+        self.leaders = [ph for ph in self.phases if not ph.subcycles]
+        self.subcyclers = [ph for ph in self.phases if ph.subcycles]
+        self.subcycling = scene.core.run.subcycling != "off"
+        self.plan.stepping = self._stepping()
         self._runnable = [s.run for s in self.plan.stages if s.run is not None]
+        self._batch = [s.batch for s in self.plan.stages if s.batch is not None] if self.plan.batched else []
         self.time = 0.0
         self.step = 0
         self._stop = False
+        self._good = None
+        self._good_stamp = (0, 0.0)
+        self._good_at = 0
+
+    def phase(self, name: str):
+        """The phase runtime called ``name`` ("sph", "bpm")."""
+        for ph in self.phases:
+            if ph.name == name:
+                return ph
+        raise KeyError(f"no phase {name!r} in this scene; phases: {[ph.name for ph in self.phases]}")
 
     # -- provenance -------------------------------------------------------------------
     def components_used(self) -> list[dict]:
@@ -104,18 +132,77 @@ class Simulation:
         """Sets to show as something other than points (``"lines"``: consecutive row pairs)."""
         out = {}
         for ph in self.phases:
-            out.update(getattr(ph, "topologies", dict)())
+            out.update(ph.topologies())
         return out
 
     def history(self) -> dict:
         """The phases' named scalars now (the row of ``/history``)."""
         out = {}
         for ph in self.phases:
-            out.update(getattr(ph, "history", dict)())
+            out.update(ph.history())
         return out
 
     def stable_dt(self) -> float:
-        return min(ph.stable_dt() for ph in self.phases)
+        """The loop's step now (s), before landing on output times (see :meth:`choose_step`)."""
+        return self.choose_step(math.inf)[0]
+
+    def choose_step(self, target: float):
+        """``(dt, landing, {phase: sub-steps})`` for the next step of the loop, cut to land on ``target``."""
+        own = {ph: ph.stable_dt() for ph in self.phases}
+        dt = min((own[ph] for ph in self.leaders), default=math.inf)
+        for ph in self.subcyclers:  # a phase not much faster than the others shares their step
+            if not self.leaders or not self.subcycling or dt <= SUBCYCLE_RATIO * own[ph]:
+                dt = min(dt, own[ph])
+        landing = self.time + dt >= target * (1 - 1e-12) - 1e-300
+        if landing:
+            dt = target - self.time
+        subs = {ph: max(1, math.ceil(dt / own[ph] * (1 - 1e-12))) if own[ph] < dt else 1 for ph in self.subcyclers}
+        return dt, landing, subs
+
+    def _stepping(self) -> list[str]:
+        if self.plan.batched:
+            return [f"{self.phases[0].name} alone: up to {BATCH_STEPS} of its own adaptive steps per call in compiled "
+                    "code between the loop's checks (the step that lands on an output time is an ordinary one)"]
+        lines = ["step of the loop: the smallest stable step of " + (", ".join(ph.name for ph in self.leaders) or "the phases")
+                 + ", cut to land on output times"]
+        for ph in self.subcyclers:
+            if self.subcycling and self.leaders:
+                lines.append(f"{ph.name}: sub-cycles N = ceil(dt / dt_{ph.name}) equal sub-steps inside the step where its "
+                             f"own stable step dt_{ph.name} is more than {SUBCYCLE_RATIO:g} times smaller (coupling forces "
+                             "held over the sub-steps); else the step is min(dt, dt_" + ph.name + ")")
+            else:
+                lines.append(f"{ph.name}: no sub-cycling ([run].subcycling = \"off\"): the step is the smallest of all phases'")
+        return lines
+
+    def describe_steps(self) -> list[str]:
+        """Each phase's stable step now and the sub-cycling ratio (for ``quanta plan``; primes the phases)."""
+        for ph in self.phases:
+            ph.prime()
+        self._couple(self.stable_dt())
+        dt, _, subs = self.choose_step(math.inf)
+        lines = [f"{ph.name}: stable step {ph.stable_dt():.4g} s" for ph in self.phases]
+        lines.append(f"loop: step {dt:.4g} s" + "".join(f", {ph.name} sub-cycles {n} : 1" for ph, n in subs.items() if n > 1))
+        return lines
+
+    def _couple(self, dt: float) -> None:
+        for run_stage in self._coupling:
+            run_stage(dt)
+
+    # -- last good state ----------------------------------------------------------------
+    def _save_good(self) -> None:
+        self._good = [ph.snapshot() for ph in self.phases]
+        self._good_stamp = (self.step, self.time)
+        self._good_at = self.step
+
+    def snapshot(self) -> dict:
+        """All state of every phase, the time and the step."""
+        return {"time": self.time, "step": self.step, "phases": [ph.snapshot() for ph in self.phases]}
+
+    def restore(self, snap: dict) -> None:
+        """Put back a :meth:`snapshot`: the run continues exactly as from there."""
+        for ph, s in zip(self.phases, snap["phases"]):
+            ph.restore(s)
+        self.time, self.step = snap["time"], snap["step"]
 
     def history_trigger(self):
         run = self.scene.core.run
@@ -164,37 +251,22 @@ class Simulation:
         try:
             for ph in self.phases:
                 ph.prime()
+            self._couple(self.stable_dt() if self._coupling else 0.0)
+            self._save_good()
             if writer:
                 writer.write_frame(self.time, self.step, self.frame())
             for _, callback in observers:
                 callback(self)
-            batch = self.phases[0] if len(self.phases) == 1 and hasattr(self.phases[0], "advance") else None
             while self.time < end * (1 - 1e-12) and not self._stop:
                 if max_steps is not None and self.step >= max_steps:
                     break
                 target = min(end, clock.next_time(self.time))
-                n = 0
-                if batch is not None:  # whole steps in compiled code, up to (not onto) the next output time
-                    room = min(BATCH_STEPS, clock.next_step(self.step) - self.step,
-                               math.inf if max_steps is None else max_steps - self.step)
-                    if room >= 1:
-                        n, dt = batch.advance(target, int(room), self.step)
-                        self.step += n
-                        self.time = batch.time
-                if n == 0:
-                    dt = self.stable_dt()
-                    landing = self.time + dt >= target * (1 - 1e-12) - 1e-300
-                    if landing:
-                        dt = target - self.time
-                    if not (dt > 0 and math.isfinite(dt)):
-                        raise SimulationError(f"step {self.step}, t = {self.time:.6g} s: time step {dt!r} is not positive and finite")
-                    for run_stage in self._runnable:
-                        run_stage(dt)
-                    self.step += 1
-                    self.time = target if landing else self.time + dt
+                dt = self._advance(target, clock, max_steps)
                 for ph in self.phases:
                     ph.check(self.step, self.time)
-                done = [m for m in (getattr(ph, "finished", _never)() for ph in self.phases) if m]
+                if self.step - self._good_at >= SNAPSHOT_EVERY or (self._batch and self.step > self._good_at):
+                    self._save_good()
+                done = [m for m in (ph.finished() for ph in self.phases) if m]
                 if done:
                     message = "; ".join(done) + f" (step {self.step}, t = {self.time:.6g} s)"
                     break
@@ -216,9 +288,9 @@ class Simulation:
         except SimulationError as exc:
             status, message = "blew up", str(exc)
             if writer:
-                for ph in self.phases:
-                    ph.restore_last_good()
-                good_step, good_time = self.phases[0].last_good_stamp()
+                for ph, snap in zip(self.phases, self._good or ()):
+                    ph.restore(snap)
+                good_step, good_time = self._good_stamp
                 writer.write_frame(good_time, good_step, self.frame(), kind=1)
                 writer.event(f"blew up: {message}; last good state (step {good_step}, t = {good_time:.6g} s) "
                              "is the last frame")
@@ -230,6 +302,32 @@ class Simulation:
                 writer.close()
         return RunResult(status, self.step, self.time, _time.perf_counter() - wall0,
                          writer.nframes if writer else 0, str(output) if output else None, message)
+
+    def _advance(self, target: float, clock, max_steps) -> float:
+        """One step of the loop (or one batch); returns the (last) step taken."""
+        if self._batch:  # whole steps in compiled code, up to (not onto) the next output time
+            room = min(BATCH_STEPS, clock.next_step(self.step) - self.step,
+                       math.inf if max_steps is None else max_steps - self.step)
+            if room >= 1:
+                n = 0
+                for batch in self._batch:
+                    n, dt = batch(target, int(room), self.step)
+                if n:
+                    self.step += n
+                    self.time = self.phases[0].time
+                    return dt
+        dt, landing, subs = self.choose_step(target)
+        if not (dt > 0 and math.isfinite(dt)):
+            raise SimulationError(f"step {self.step}, t = {self.time:.6g} s: time step {dt!r} is not positive and finite")
+        for ph, n in subs.items():
+            ph.substeps = n
+        for run_stage in self._runnable:
+            run_stage(dt)
+        self.step += 1
+        self.time = target if landing else self.time + dt
+        for ph in self.subcyclers:
+            ph.time = self.time  # the sub-steps' sum, without its round-off
+        return dt
 
     # -- Ctrl-C -----------------------------------------------------------------------
     def _install_sigint(self):
@@ -246,10 +344,6 @@ class Simulation:
     def _restore_sigint(self, old):
         if old is not None:
             signal.signal(signal.SIGINT, old)
-
-
-def _never():
-    return None
 
 
 class _Progress:

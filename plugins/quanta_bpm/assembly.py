@@ -79,6 +79,7 @@ class Assembly:
         self.F = np.zeros((n, 2))
         self.M = np.zeros(n)
         self.fext = np.zeros((n, 2))
+        self.mext = np.zeros(n)
         self.vpres = np.zeros((n, 2))
         self.motion = np.zeros(n, np.int8)
         self.kt = np.zeros(n)
@@ -139,7 +140,7 @@ class Assembly:
                                             s["fx"], s["fy"], s["mi"], s["mj"], s["tbreak"], b.xbreak, self.time)
         self._cj, self.cj = self.cj, self._cj
         self._cs, self.cs = self.cs, self._cs
-        self.worst = K.particle_forces(self.x, self.v, self.om, self.r, self.fext, self.order, g.cell_start,
+        self.worst = K.particle_forces(self.x, self.v, self.om, self.r, self.fext, self.mext, self.order, g.cell_start,
                                        g.lo, g.inv_cell, g.n[0], g.n[1], self.bstart, self.bidx, self.bside, b.i, b.j,
                                        b.state, b.contact, s["fx"], s["fy"], s["mi"], s["mj"], c["knA"], c["ksA"],
                                        c["kr"], c["ai"], c["aj"], self.kn, self.ks, self.mu, self._cj, self._cs,
@@ -155,7 +156,7 @@ class Assembly:
         lo, hi = (np.array([-np.inf, -np.inf]), np.array([np.inf, np.inf])) if box is None else box
         steps, t, code, idx, nbreak, worst, dt = K.advance(
             self.x, self.v, self.th, self.om, self.r, self.m, self.inertia, self.inv_m, self.inv_i, self.motion,
-            self.vpres, self.fext, self.F, self.M, self.kt, self.krot, self.fmag, self.order, g.cell_start, g.lo,
+            self.vpres, self.fext, self.mext, self.F, self.M, self.kt, self.krot, self.fmag, self.order, g.cell_start, g.lo,
             g.inv_cell, g.n[0], g.n[1], b.i, b.j, b.state, c["knA"], c["ksA"], c["kr"], c["area"], c["zsec"],
             c["sig_c"], c["tau_c"], c["d0"], c["ai"], c["aj"], c["phi0"], c["th0i"], c["th0j"], s["fn"], s["fs"],
             s["mb"], s["sig"], s["tau"], s["fx"], s["fy"], s["mi"], s["mj"], s["tbreak"], b.xbreak, self.bstart,

@@ -140,8 +140,6 @@ def validate_bpm(sub: dict, core, registry, file: str):
         problems += p
         if pl is not None:
             platens.append(pl)
-    if core is not None and core.domain.periodic:
-        problems.append(Problem(file, "domain.periodic", core.domain.periodic, "BPM solids need a non-periodic domain (periodic = [])"))
     if problems:
         return None, problems
     return BPMConfig(table, comps, solids, genesis, platens, file), problems

@@ -153,7 +153,7 @@ def _suppressed(i, j, bstart, bidx, bside, bi, bj, state, bond_contact):
 
 
 @njit(cache=True, parallel=True)
-def particle_forces(x, v, om, r, fext, order, cell_start, lo, inv_cell, ncx, ncy,
+def particle_forces(x, v, om, r, fext, mext, order, cell_start, lo, inv_cell, ncx, ncy,
                     bstart, bidx, bside, bi, bj, state, bond_contact, bfx, bfy, bmi, bmj, bknA, bksA, bkr, bai, baj,
                     kn, ks, mu, cj_old, cs_old, cj, cs, wp, wn, wkn, fwall,
                     F, M, kt, krot, fmag, dt):
@@ -162,7 +162,7 @@ def particle_forces(x, v, om, r, fext, order, cell_start, lo, inv_cell, ncx, ncy
     Sums the particle's bond forces, its contacts with other discs (cell search over the
     3x3 neighbour cells; cells at least as large as the largest disc diameter) and with the
     rigid walls (platens) ``wp`` (points), ``wn`` (unit normals into the material), ``wkn``
-    (normal stiffness, N/m), and the applied force ``fext``.  The shear history is read from
+    (normal stiffness, N/m), and the applied force ``fext`` and torque ``mext`` (groups, gravity, coupling).  The shear history is read from
     ``cj_old``/``cs_old`` and written to ``cj``/``cs`` (partner -1: empty slot).  Also the
     translational and rotational stiffness sums ``kt``, ``krot`` for the stable step, and
     ``fwall[w, p]``, the force of wall w on particle p, and ``fmag``, the sum of the
@@ -176,7 +176,7 @@ def particle_forces(x, v, om, r, fext, order, cell_start, lo, inv_cell, ncx, ncy
         fxp = fext[p, 0]
         fyp = fext[p, 1]
         fm = math.sqrt(fxp * fxp + fyp * fyp)
-        mp = 0.0
+        mp = mext[p]
         ktp = 0.0
         krp = 0.0
         # bonds
@@ -382,7 +382,7 @@ def health(x, lo, hi, worst, K):
 
 
 @njit(cache=True)
-def advance(x, v, th, om, r, m, inertia, inv_m, inv_i, motion, vpres, fext, F, M, kt, krot, fmag,
+def advance(x, v, th, om, r, m, inertia, inv_m, inv_i, motion, vpres, fext, mext, F, M, kt, krot, fmag,
             order, cell_start, lo, inv_cell, ncx, ncy,
             bi, bj, state, knA, ksA, kr, area, zsec, sig_c, tau_c, d0, ai, aj, phi0, th0i, th0j,
             fn, fs, mb, sig, tau, bfx, bfy, bmi, bmj, tbreak, xbreak, bstart, bidx, bside, bond_contact,
@@ -419,7 +419,7 @@ def advance(x, v, th, om, r, m, inertia, inv_m, inv_i, motion, vpres, fext, F, M
         if bi.shape[0] > 0:
             nbreak += bond_forces(x, th, bi, bj, state, knA, ksA, kr, area, zsec, sig_c, tau_c, d0, ai, aj, phi0,
                                   th0i, th0j, fn, fs, mb, sig, tau, bfx, bfy, bmi, bmj, tbreak, xbreak, t)
-        worst = particle_forces(x, v, om, r, fext, order, cell_start, lo, inv_cell, ncx, ncy,
+        worst = particle_forces(x, v, om, r, fext, mext, order, cell_start, lo, inv_cell, ncx, ncy,
                                 bstart, bidx, bside, bi, bj, state, bond_contact, bfx, bfy, bmi, bmj, knA, ksA,
                                 kr, ai, aj, kn, ks, mu, cj_old, cs_old, cj_new, cs_new, wp, wn, wkn, fwall, F, M, kt,
                                 krot, fmag, dt)

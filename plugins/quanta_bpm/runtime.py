@@ -7,18 +7,21 @@ import numpy as np
 
 from quanta.errors import Problem, SceneError, SimulationError
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
+from quanta.phase import ParticleView, Phase, SetData
 from quanta.plan import Skipped, Stage
 
 from . import kernels as K
 from .assembly import Assembly, Bonds
 from .components import disc_mass
 
-SNAPSHOT_EVERY = 200
 SOLID_FIELDS = ("x", "v", "theta", "omega", "r", "id", "F", "motion")
 
 
-class BPMRuntime:
+class BPMRuntime(Phase):
+    """The BPM phase: discs, bonds, contacts, platens; steps in compiled code, sub-cycles in coupled scenes."""
+
     name = "bpm"
+    subcycles = True
 
     def __init__(self, scene, cfg):
         self.scene = scene
@@ -43,6 +46,11 @@ class BPMRuntime:
         self.set_of = np.concatenate(sets)
         m, inertia = disc_mass(r, np.concatenate(dens), t.thickness)
         dom = scene.core.domain.box
+        if scene.core.domain.periodic and len(scene.phases) == 1:
+            raise SceneError([Problem(cfg.file, "domain.periodic", scene.core.domain.periodic,
+                                      "BPM solids alone need a non-periodic domain (periodic = []); with a fluid the "
+                                      "domain may be periodic for the fluid, the discs are not wrapped (a disc that "
+                                      "leaves the box stops the run)")])
         self.lo = np.array([dom[0][0], dom[1][0]])
         self.hi = np.array([dom[0][1], dom[1][1]])
         outside = np.nonzero((x < self.lo).any(axis=1) | (x > self.hi).any(axis=1))[0]
@@ -63,9 +71,14 @@ class BPMRuntime:
         self.store = self._store()
         self.ts = scene.core.time_step
         self.cracks: list[tuple] = []
-        self._snap = None
-        self._snap_stamp = (0, 0.0)
         self._recorded = np.zeros(self.asm.bonds.n, bool)
+        #: forces applied by the scene (groups), N; the coupling forces (N/m through the views) come on top
+        self.f_applied = asm.fext.copy()
+        self.f_couple = np.zeros((asm.n, 2))   # N/m, accumulated by coupling stages, held over the next step
+        self.t_couple = np.zeros(asm.n)        # N m/m
+        self.coupled = False
+        self.substeps = 1
+        self._x_step = None  # positions and rotations at the start of the last step (displacement-averaged velocity)
 
     # -- set-up ------------------------------------------------------------------------
     def _install_bonds(self):
@@ -136,25 +149,11 @@ class BPMRuntime:
             ("F", asm.F, (2,), np.float64, "net force (N)"), ("M", asm.M, (), np.float64, "net torque (N m)"),
             ("motion", asm.motion, (), np.int8, "0 free, 1 fixed, 2 prescribed velocity"),
             ("id", self.ids, (), np.int64, "particle id"), ("set", self.set_of, (), np.int64, "solid index")]:
-            st.specs[name] = FieldSpec(name, shape, dtype, doc)
-            st.arrays[name] = arr
+            st.adopt(FieldSpec(name, shape, dtype, doc), arr)
         st.sets = [SetInfo(s.name, k, "solid", SOLID_FIELDS) for k, s in enumerate(self.cfg.solids)]
         return st
 
     # -- the cycle ---------------------------------------------------------------------
-    def _predict(self, dt):
-        self.asm.predict(dt)
-        self.asm.time += dt
-
-    def _forces(self, dt):
-        asm = self.asm
-        asm.forces(dt)
-        if asm.new_breaks:
-            self._record_breaks()
-
-    def _correct(self, dt):
-        self.asm.correct(dt)
-
     def _record_breaks(self):
         b = self.asm.bonds
         new = np.nonzero((b.state != K.INTACT) & ~self._recorded)[0]
@@ -163,17 +162,25 @@ class BPMRuntime:
             self.cracks.append((b.s["tbreak"][k], b.xbreak[k, 0], b.xbreak[k, 1], int(b.state[k]),
                                 int(self.set_of[b.i[k]]), int(k)))
 
+    def _run(self, dt):
+        """One step of the loop: ``substeps`` equal sub-steps of dt / substeps in compiled code."""
+        n = self.substeps
+        self.advance(math.inf, n, -1, dt=dt / n)
+
+    def _batch(self, t_until, max_steps, step):
+        return self.advance(t_until, max_steps, step)
+
     def stages(self) -> list[Stage]:
         comps = [f"contact: {self.contact.name}"] + ([f"bond: {self.bond.name}"] if self.bond else [])
         damp = [f"damping: {self.damping.name}"] if self.damping else []
-        return [
-            Stage("bpm", "predict", "kick-drift", damp, "v += dt/2 (F + F_damp) / m with the on-time velocity; x += dt v; "
-                  "platens move", self._predict),
-            Stage("bpm", "contacts", "bonds and contacts", comps,
-                  "bond forces and moments (breaking bonds past their strength), disc contacts found on a cell grid, "
-                  "platens, applied forces: each disc gathers its own", self._forces),
-            Stage("bpm", "correct", "kick", damp, "v = v_half + dt/2 (F + F_damp) / m, implicit in the damping", self._correct),
-        ]
+        subs = ["kick-drift: v += dt/2 (F + F_damp) / m with the on-time velocity; x += dt v; platens move",
+                "bonds and contacts: bond forces and moments (breaking bonds past their strength), disc contacts "
+                "found on a cell grid, platens, applied and coupling forces: each disc gathers its own",
+                "kick: v = v_half + dt/2 (F + F_damp) / m, implicit in the damping; health check"]
+        return [Stage("bpm", "contacts", "advance", comps + damp,
+                      "the BPM steps in compiled code (velocity Verlet); inside a longer step of the loop, "
+                      "N equal sub-steps with the coupling forces held", self._run, batch=self._batch, substeps=subs,
+                      subcycles=self)]
 
     def skipped(self) -> list[Skipped]:
         out = []
@@ -197,8 +204,8 @@ class BPMRuntime:
 
     # -- loop interface ---------------------------------------------------------------
     def prime(self):
+        self._apply_held()
         self.asm.forces(0.0)
-        self._save_snapshot(0, 0.0)
 
     def stable_dt(self) -> float:
         ts = self.ts
@@ -216,15 +223,25 @@ class BPMRuntime:
     def time(self) -> float:
         return self.asm.time
 
-    def advance(self, t_until: float, max_steps: int, step: int):
-        """Whole steps in compiled code without passing ``t_until``; returns (steps, last dt)."""
+    @time.setter
+    def time(self, t: float) -> None:
+        self.asm.time = t
+
+    def advance(self, t_until: float, max_steps: int, step: int, dt: float | None = None):
+        """Whole steps in compiled code: adaptive ones without passing ``t_until``, or exactly
+        ``max_steps`` steps of ``dt``; returns (steps, last dt)."""
         ts = self.ts
-        n, code, idx, nbreak, dt = self.asm.advance(t_until, max_steps, self.cfg.table.safety, ts.fixed or 0.0,
-                                                    ts.max or np.inf, (self.lo, self.hi))
+        asm = self.asm
+        if self.coupled:
+            self._x_step = (asm.x.copy(), asm.th.copy(), asm.time)
+            self._apply_held()
+        fixed = dt if dt is not None else (ts.fixed or 0.0)
+        n, code, idx, nbreak, dt = asm.advance(t_until, max_steps, self.cfg.table.safety, fixed,
+                                               ts.max or np.inf, (self.lo, self.hi))
         if nbreak:
             self._record_breaks()
         if code != K.OK:
-            raise SimulationError(self._blow_up_message(code, idx, step + n, self.asm.time))
+            raise SimulationError(self._blow_up_message(code, idx, step + n if step >= 0 else None, asm.time))
         return n, dt
 
     def finished(self) -> str | None:
@@ -241,14 +258,13 @@ class BPMRuntime:
         asm = self.asm
         asm.time = time
         code, i = K.health(asm.x, self.lo, self.hi, asm.worst, asm.cj.shape[1])
-        if code == K.OK:
-            if step - self._snap_stamp[0] >= SNAPSHOT_EVERY:
-                self._save_snapshot(step, time)
-            return
-        raise SimulationError(self._blow_up_message(code, i, step, time))
+        if code != K.OK:
+            raise SimulationError(self._blow_up_message(code, i, step, time))
 
     def _blow_up_message(self, code, i, step, time) -> str:
         asm = self.asm
+        if step is None:
+            step = "(inside a sub-cycle)"
         if code == K.CONTACT_OVERFLOW:
             return (f"step {step}, t = {time:.6g} s: a disc has {i} contacts, more than the {asm.cj.shape[1]} slots "
                     "a disc keeps; discs overlap far too much (stiffness too low for the load, or a time step above "
@@ -259,18 +275,85 @@ class BPMRuntime:
                 f"({asm.x[i, 0]:.4g}, {asm.x[i, 1]:.4g}) m {what}. Usual causes: a time step above the stable limit "
                 "([bpm].safety, [time_step].fixed) or a load with nothing to resist it.")
 
-    def _save_snapshot(self, step, time):
-        a = self.asm
-        self._snap = {k: getattr(a, k).copy() for k in ("x", "v", "th", "om", "F", "M")}
-        self._snap_stamp = (step, time)
+    # -- state ------------------------------------------------------------------------
+    _ASM_STATE = ("x", "v", "th", "om", "F", "M", "fext", "kt", "krot", "fmag", "cj", "cs", "_cj", "_cs",
+                  "wp", "fwall")
 
-    def restore_last_good(self):
-        if self._snap is not None:
-            for k, arr in self._snap.items():
-                getattr(self.asm, k)[...] = arr
+    def snapshot(self):
+        """Discs, contact history (both buffers), bonds (state, forces, break records), platens, held
+        coupling forces, recorded cracks and the time: a restore continues bit for bit."""
+        a, b = self.asm, self.asm.bonds
+        return {"asm": {k: getattr(a, k).copy() for k in self._ASM_STATE}, "time": a.time, "worst": a.worst,
+                "bond_state": b.state.copy(), "bond_s": {k: v.copy() for k, v in b.s.items()},
+                "xbreak": b.xbreak.copy(), "recorded": self._recorded.copy(), "cracks": list(self.cracks),
+                "f_couple": self.f_couple.copy(), "t_couple": self.t_couple.copy(), "substeps": self.substeps,
+                "x_step": None if self._x_step is None else tuple(np.copy(v) for v in self._x_step)}
 
-    def last_good_stamp(self):
-        return self._snap_stamp
+    def restore(self, snap) -> None:
+        a, b = self.asm, self.asm.bonds
+        for k, arr in snap["asm"].items():
+            getattr(a, k)[...] = arr
+        a.time, a.worst = snap["time"], snap["worst"]
+        b.state[...] = snap["bond_state"]
+        for k, v in snap["bond_s"].items():
+            b.s[k][...] = v
+        b.xbreak[...] = snap["xbreak"]
+        self._recorded[...] = snap["recorded"]
+        self.cracks = list(snap["cracks"])
+        self.f_couple[...] = snap["f_couple"]
+        self.t_couple[...] = snap["t_couple"]
+        self.substeps = snap["substeps"]
+        self._x_step = None if snap["x_step"] is None else tuple(np.copy(v) for v in snap["x_step"])
+
+    # -- views (coupling) ----------------------------------------------------------------
+    def views(self):
+        return {s.name: ParticleView(self, s.name, "solid", rotates=True) for s in self.store.sets}
+
+    def _rows(self, set_name):
+        k = next(s.index for s in self.store.sets if s.name == set_name)
+        return np.nonzero(self.set_of == k)[0]
+
+    def view_data(self, set_name):
+        """Per metre of thickness; the velocity is the displacement-averaged one over the last step when the
+        phase sub-cycled in it (what the other phase must see for the impulses to match)."""
+        asm, rows = self.asm, self._rows(set_name)
+        v, om = asm.v[rows].copy(), asm.om[rows].copy()
+        if self._x_step is not None and self.substeps > 1:
+            x0, th0, t0 = self._x_step
+            span = asm.time - t0
+            if span > 0:
+                v = (asm.x[rows] - x0[rows]) / span
+                om = (asm.th[rows] - th0[rows]) / span
+        return SetData(self.ids[rows].copy(), asm.x[rows].copy(), v, asm.m[rows] / self.thickness, asm.r[rows].copy(),
+                       asm.th[rows].copy(), om)
+
+    def view_add_force(self, set_name, ids, force, torque):
+        rows = ids  # BPM rows never move: the row of a disc is its id
+        np.add.at(self.f_couple, rows, force)
+        if torque is not None:
+            np.add.at(self.t_couple, rows, torque)
+        self.coupled = True
+
+    def view_force(self, set_name):
+        rows = self._rows(set_name)
+        return self.ids[rows].copy(), self.f_couple[rows].copy(), self.t_couple[rows].copy()
+
+    def clear_coupling(self):
+        self.f_couple[...] = 0.0
+        self.t_couple[...] = 0.0
+        self.coupled = True
+
+    def _apply_held(self):
+        """The compiled loop's applied force and torque: the scene's plus the held coupling ones (x thickness).
+        The net force of the last evaluation changes by as much, so that the first half-kick of the step already
+        uses the new held force: every sub-step of the step then feels exactly it (impulse dt x force)."""
+        asm = self.asm
+        fext = self.f_applied + self.thickness * self.f_couple
+        mext = self.thickness * self.t_couple
+        asm.F += fext - asm.fext
+        asm.M += mext - asm.mext
+        asm.fext[...] = fext
+        asm.mext[...] = mext
 
     # -- output -----------------------------------------------------------------------
     def history(self) -> dict:

@@ -127,6 +127,9 @@ class SPHTable(Params):
     shifting: dict[str, Any] | None = Field(None, description='particle shifting, {name = "shifting", coefficient = 0.1}')
     smoothing_length: dict[str, Any] | None = Field(None, description='smoothing-length evolution, {name = "density_scaled"}')
     h_over_dx: float = Field(1.3, gt=0.5, le=3.0, description="smoothing length over particle spacing (-)")
+    leaving: Literal["stop", "delete"] = Field(
+        "stop", description='a fluid particle that leaves the domain box on a non-periodic side: "stop" the run '
+        'with a message, or "delete" it (counted per fluid in the history as <fluid>.deleted)')
 
 
 SLOTS = ("kernel", "density", "density_diffusion", "eos", "pressure_gradient", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")

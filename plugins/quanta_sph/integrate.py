@@ -27,6 +27,27 @@ def kick(v, a, kind, dt):
 
 
 @njit(parallel=True, cache=True)
+def kick_force(v, f, m, kind, dt):
+    """Half a step of velocity from a force per particle (N/m; the held coupling force), fluid particles."""
+    h = 0.5 * dt
+    for i in prange(v.shape[0]):
+        if kind[i] == 0:
+            v[i, 0] += h * f[i, 0] / m[i]
+            v[i, 1] += h * f[i, 1] / m[i]
+
+
+@njit(cache=True)
+def outside(x, kind, lo, hi, per_x, per_y):
+    """Mask of the fluid particles past a non-periodic side of the box [lo, hi]."""
+    out = np.zeros(x.shape[0], np.bool_)
+    for i in range(x.shape[0]):
+        if kind[i] == 0 and ((not per_x and (x[i, 0] < lo[0] or x[i, 0] > hi[0]))
+                             or (not per_y and (x[i, 1] < lo[1] or x[i, 1] > hi[1]))):
+            out[i] = True
+    return out
+
+
+@njit(parallel=True, cache=True)
 def drift_density(rho, drho, kind, evolves, dt):
     """A whole step of density (fluid and evolving wall particles)."""
     for i in prange(rho.shape[0]):
@@ -101,4 +122,4 @@ def health(x, v, rho, kind, evolves, mat, rho0, c0, lo, hi, per_x, per_y, rmin, 
     return OK, -1
 
 
-__all__ = ["kick", "drift_density", "kick_energy", "drift", "drift_corrected", "health", "np"]
+__all__ = ["kick", "kick_force", "outside", "drift_density", "kick_energy", "drift", "drift_corrected", "health", "np"]

@@ -9,12 +9,11 @@ from quanta.compile import compile_module
 from quanta.errors import SimulationError
 from quanta.neighbors import CellGrid, neighbour_cell
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
+from quanta.phase import ParticleView, Phase, SetData
 from quanta.plan import Skipped, Stage
 
 from . import integrate as I
 from .codegen import generate
-
-SNAPSHOT_EVERY = 10  # steps between copies of the last good state
 
 FIELDS = {
     "x": FieldSpec("x", (2,), np.float64, "position (m)"),
@@ -38,6 +37,7 @@ FIELDS = {
     "kind": FieldSpec("kind", (), np.int32, "0 fluid, k > 0 wall model k"),
     "wall_normal": FieldSpec("wall_normal", (2,), np.float64, "wall normal into the fluid (-)"),
     "wall_depth": FieldSpec("wall_depth", (), np.float64, "distance behind the wall surface (m)"),
+    "f_couple": FieldSpec("f_couple", (2,), np.float64, "coupling force held over the step (N per m of thickness)"),
 }
 #: optional [sph] slots: runtime attribute, slot key, what is left out without it
 OPTIONAL_SLOTS = (
@@ -53,7 +53,9 @@ _EMPTY2 = np.zeros((1, 2))
 _EMPTY1 = np.zeros(1)
 
 
-class SPHRuntime:
+class SPHRuntime(Phase):
+    """The SPH phase: particle store (capacity + active count), generated loops, stages of the cycle."""
+
     name = "sph"
 
     def __init__(self, scene, cfg):
@@ -192,7 +194,7 @@ class SPHRuntime:
                                                           "rho0": fl.rho0, "h": self.h}))
             set_index += 1
             i0 += len(ws.x)
-        st["id"][:] = np.arange(n)
+        st.assign_ids()
         width = max(len(r) for r in self.set_prm_rows)
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
@@ -206,8 +208,11 @@ class SPHRuntime:
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
-        self._snap = None
-        self._snap_stamp = (0, 0.0)
+        self.leaving = cfg.table.leaving
+        self.deleted = np.zeros(len(st.sets), np.int64)  # particles deleted per set (leaving = "delete")
+        self._version = 0       # changes whenever rows move (reorder, add, remove): views re-find their rows
+        self._row_of = None
+        self._row_version = -1
         self._rho_spare = None
         self._wall_mass_set = False
         self._step = 0
@@ -217,6 +222,8 @@ class SPHRuntime:
     def _predict(self, dt):
         st = self.store
         I.kick(st["v"], st["a"], st["kind"], dt)
+        if "f_couple" in st:
+            I.kick_force(st["v"], st["f_couple"], st["m"], st["kind"], dt)
         if self.energy is not None:
             I.kick_energy(st["e"], st["de"], st["kind"], dt)
         if self.xsph is not None:
@@ -231,8 +238,19 @@ class SPHRuntime:
 
     def _neighbours(self, dt=0.0):
         st = self.store
+        if st.pending_removal:  # compaction with the cell rebuild: bin the particles that stay
+            st.compact()
         order = self.grid.bin(st["x"])
         st.permute(order, self.permuted)
+        self._version += 1
+
+    def _leaving(self, dt=0.0):
+        """Fluid particles past a non-periodic side of the box: marked for deletion (gone at the cell rebuild)."""
+        st = self.store
+        out = I.outside(st["x"], st["kind"], self.lo, self.hi, self.per[0], self.per[1])
+        if out.any():
+            self.deleted += np.bincount(st["set"][out], minlength=len(st.sets))
+            st.remove(out)
 
     def _density_sum(self, dt=0.0, shepard=False):
         st = self.store
@@ -295,6 +313,8 @@ class SPHRuntime:
     def _rates(self, dt=0.0):
         st = self.store
         g = self.grid
+        if self.heat is not None and self._divv_out.shape[0] != st.n:
+            self._divv_out = np.zeros(st.n)
         wn = st["wall_normal"] if self.needs_geometry else _EMPTY2
         wd = st["wall_depth"] if self.needs_geometry else _EMPTY1
         self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
@@ -314,6 +334,8 @@ class SPHRuntime:
     def _correct(self, dt):
         st = self.store
         I.kick(st["v"], st["a"], st["kind"], dt)
+        if "f_couple" in st:
+            I.kick_force(st["v"], st["f_couple"], st["m"], st["kind"], dt)
         if self.energy is not None:
             I.kick_energy(st["e"], st["de"], st["kind"], dt)
 
@@ -336,9 +358,13 @@ class SPHRuntime:
             axes = ", ".join(self.periodic.params.axes)
             out.append(Stage("sph", "boundaries", "periodic_wrap", ["boundary: periodic"],
                              f"wrap positions along {axes}", self._wrap))
+        if self.leaving == "delete" and not all(self.per):
+            out.append(Stage("sph", "boundaries", "delete_leaving", [],
+                             "fluid particles past a non-periodic side of the box are deleted (counted per fluid)",
+                             self._leaving))
         out.append(Stage("sph", "neighbours", "cell_list", [],
                          f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.rc:.4g} m; "
-                         "arrays reordered by cell", self._neighbours))
+                         "arrays reordered by cell (removed particles compacted out)", self._neighbours))
         if self.summation:
             out.append(Stage("sph", "density", "density_sum", [names["density"]],
                              "summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
@@ -373,9 +399,12 @@ class SPHRuntime:
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
                          "one fused gather loop: acceleration of each fluid particle", self._rates))
-        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
+        held = " (+ dt/2 f_couple / m: coupling forces held over the step)" if self._coupled_hint() else ""
+        out[0].detail += held
+        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}{held}", self._correct))
+        leave = "particles leaving the domain" if self.leaving == "stop" else "(leaving particles are deleted)"
         out.append(Stage("sph", "check", "blow_up_check", [],
-                         "NaN/inf, density ratio, Mach number, particles leaving the domain (run by the loop after each step)"))
+                         f"NaN/inf, density ratio, Mach number, {leave} (run by the loop after each step)"))
         return out
 
     def skipped(self) -> list[Skipped]:
@@ -438,7 +467,6 @@ class SPHRuntime:
         if not self.summation:
             self._density_rate()  # the drho field only: rho is the initial state
         self._rates()
-        self._save_snapshot(0, 0.0)
 
     def stable_dt(self) -> float:
         ts = self.ts
@@ -464,11 +492,8 @@ class SPHRuntime:
         code, i = I.health(st["x"], st["v"], st["rho"], st["kind"], self.evolves, st["mat"], self.rho0, self.c0,
                            self.lo, self.hi, self.per[0], self.per[1], lim.min_density_ratio,
                            lim.max_density_ratio, lim.max_mach)
-        if code == I.OK:
-            if step % SNAPSHOT_EVERY == 0:
-                self._save_snapshot(step, time)
-            return
-        raise SimulationError(self._blow_up_message(code, i, step, time))
+        if code != I.OK:
+            raise SimulationError(self._blow_up_message(code, i, step, time))
 
     def _blow_up_message(self, code, i, step, time) -> str:
         st = self.store
@@ -495,17 +520,100 @@ class SPHRuntime:
                 f"{what}. Usual causes: a time step above the stable limit ([time_step]), a sound speed too low "
                 "for the flow, or particles escaping through a wall.")
 
-    def _save_snapshot(self, step, time):
-        self._snap = self.store.snapshot(self.permuted + ["p"])
-        self._snap_stamp = (step, time)
+    # -- state ------------------------------------------------------------------------
+    def snapshot(self):
+        """Every field of every active particle, the count and next id, the smoothing grid, the filter and
+        deletion counters: a restore continues bit for bit."""
+        return {"store": self.store.snapshot(), "rc": self.rc, "filter_count": self._filter_count,
+                "wall_mass_set": self._wall_mass_set, "deleted": self.deleted.copy(),
+                "divv_out": None if self.heat is None else self._divv_out.copy()}
 
-    def restore_last_good(self):
-        if self._snap is not None:
-            for k, a in self._snap.items():
-                self.store.arrays[k] = a
+    def restore(self, snap) -> None:
+        self.store.restore(snap["store"])
+        if snap["rc"] != self.rc:
+            self.rc = snap["rc"]
+            self.grid = CellGrid(self.scene.core.domain.box, self.rc, self.per)
+        self._filter_count = snap["filter_count"]
+        self._wall_mass_set = snap["wall_mass_set"]
+        self.deleted[...] = snap["deleted"]
+        if snap["divv_out"] is not None:
+            self._divv_out = snap["divv_out"].copy()
+        self._version += 1  # the cells are rebuilt at the next step's neighbour stage, before any pair loop
 
-    def last_good_stamp(self):
-        return self._snap_stamp
+    # -- particles that come and go ------------------------------------------------------
+    def add_particles(self, set_name: str, x, v=None, rho=None, e=None, m=None) -> np.ndarray:
+        """Add fluid particles to a set during a run (inflow); returns their new ids.
+
+        ``x`` (k, 2) m; ``v`` (k, 2) m/s (default 0); ``rho`` kg/m^3 (default the fluid's rho0); ``e`` J/kg (default
+        the EOS's reference energy); ``m`` kg per m (default rho0 dx^2).  They take part from the next cell rebuild.
+        """
+        st = self.store
+        info = next((s for s in st.sets if s.name == set_name), None)
+        if info is None or info.kind != "fluid":
+            raise ValueError(f"no fluid set named {set_name!r}; fluids: {[s.name for s in st.sets if s.kind == 'fluid']}")
+        fi = info.index  # fluids come first: set index = material index
+        x = np.asarray(x, np.float64).reshape(-1, 2)
+        k = x.shape[0]
+        rho0 = self.rho0[fi]
+        dx = self.cfg.fluids[fi].fill.spacing
+        values = {"x": x, "v": 0.0 if v is None else v, "rho": rho0 if rho is None else rho,
+                  "m": rho0 * dx * dx if m is None else m, "set": info.index, "mat": fi, "kind": 0}
+        if self.energy is not None:
+            values["e"] = self.eos.reference_energy(rho0) if e is None else e
+        if self.smoothing is not None:
+            values["h"] = self.h
+        rows = st.add(k, **values)
+        self._version += 1
+        return st["id"][rows].copy()
+
+    # -- views (coupling) ----------------------------------------------------------------
+    def views(self):
+        return {s.name: ParticleView(self, s.name, s.kind, rotates=False) for s in self.store.sets}
+
+    def _set_rows(self, set_name):
+        index = next(s.index for s in self.store.sets if s.name == set_name)
+        return np.nonzero(self.store["set"] == index)[0]
+
+    def rows_of(self, ids) -> np.ndarray:
+        """Current rows of particles given by id (an id that is gone is an error)."""
+        st = self.store
+        if self._row_version != self._version or self._row_of is None or self._row_of.shape[0] < st.next_id:
+            self._row_of = np.full(st.next_id, -1, np.int64)
+            self._row_of[st["id"]] = np.arange(st.n)
+            self._row_version = self._version
+        rows = self._row_of[ids]
+        if (rows < 0).any():
+            raise KeyError(f"particle ids no longer present: {np.asarray(ids)[rows < 0][:5].tolist()}")
+        return rows
+
+    def view_data(self, set_name):
+        st = self.store
+        rows = self._set_rows(set_name)
+        z = np.zeros(rows.shape[0])
+        h = st["h"][rows].copy() if self.smoothing is not None else np.full(rows.shape[0], self.h)
+        return SetData(st["id"][rows].copy(), st["x"][rows].copy(), st["v"][rows].copy(), st["m"][rows].copy(), h,
+                       z, z.copy(), st["rho"][rows].copy())
+
+    def _coupled_hint(self):
+        return "f_couple" in self.store
+
+    def clear_coupling(self):
+        st = self.store
+        if "f_couple" not in st:
+            st.add_field(FIELDS["f_couple"])
+            self.permuted.append("f_couple")
+        st["f_couple"][...] = 0.0
+
+    def view_add_force(self, set_name, ids, force, torque):
+        if "f_couple" not in self.store:
+            self.clear_coupling()
+        np.add.at(self.store["f_couple"], self.rows_of(ids), force)  # torques: SPH particles do not rotate
+
+    def view_force(self, set_name):
+        st = self.store
+        rows = self._set_rows(set_name)
+        f = st["f_couple"][rows].copy() if "f_couple" in st else np.zeros((rows.shape[0], 2))
+        return st["id"][rows].copy(), f, np.zeros(rows.shape[0])
 
     # -- output -----------------------------------------------------------------------
     def layout(self) -> dict:
@@ -525,7 +633,10 @@ class SPHRuntime:
             mv = m[sel, None] * v[sel]
             out.update({f"{s.name}.mass": float(m[sel].sum()), f"{s.name}.momentum_x": float(mv[:, 0].sum()),
                         f"{s.name}.momentum_y": float(mv[:, 1].sum()),
-                        f"{s.name}.kinetic_energy": float(0.5 * np.sum(mv * v[sel]))})
+                        f"{s.name}.kinetic_energy": float(0.5 * np.sum(mv * v[sel])),
+                        f"{s.name}.count": int(np.count_nonzero(sel))})
+            if self.leaving == "delete":
+                out[f"{s.name}.deleted"] = int(self.deleted[s.index])
         return out
 
     def frame(self) -> dict:

@@ -31,6 +31,7 @@ class Scene:
         core: the validated core tables (run, domain, time_step, limits).
         slots: core slot tables (``body_force``) -> the component instance, or None.
         phases: phase name -> that phase plugin's validated configuration.
+        couplings: the ``[[coupling]]`` entries: :class:`quanta.coupling.CouplingConfig`.
         registry: the registry the components were looked up in.
     """
 
@@ -42,6 +43,7 @@ class Scene:
     phases: dict[str, Any]
     registry: Registry
     overrides: list[str] = field(default_factory=list)
+    couplings: list = field(default_factory=list)
 
     @property
     def hash(self) -> str:
@@ -85,7 +87,7 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
 
     phase_entries = registry.entries("phase")
     owned = {key: e.component for e in phase_entries for key in e.component.keys}
-    accepted = sorted(set(CORE_KEYS) | set(owned))
+    accepted = sorted(set(CORE_KEYS) | set(owned) | {"coupling"})
     for key in data:
         if key not in accepted:
             close = difflib.get_close_matches(key, accepted, n=1, cutoff=0.6)
@@ -106,6 +108,11 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
         slots[key], slot_problems = validate_slot(raw, role, key, registry, file)
         problems += slot_problems
 
+    from ..coupling import validate_couplings
+
+    couplings, coupling_problems = validate_couplings(data.get("coupling"), registry, file)
+    problems += coupling_problems
+
     phases: dict[str, Any] = {}
     for entry in phase_entries:
         phase_cls = entry.component
@@ -120,7 +127,7 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
         problems.append(Problem(file, "", None, f"the scene has no particles; add one of {names}"))
     if problems:
         raise SceneError(problems)
-    return Scene(file, text, data, core, slots, phases, registry, overrides)
+    return Scene(file, text, data, core, slots, phases, registry, overrides, couplings)
 
 
 def _parse_value(text: str):

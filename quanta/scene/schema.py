@@ -34,6 +34,9 @@ class RunConfig(Params):
     history_every: float | None = Field(None, gt=0, description="record the phases' scalar history every this much simulated time (s)")
     history_every_steps: int | None = Field(None, gt=0, description="record the phases' scalar history every this many steps")
     threads: int | None = Field(None, gt=0, description="numba threads (default: all cores)")
+    subcycling: Literal["auto", "off"] = Field(
+        "auto", description='"auto": a phase whose stable step is more than 2 times smaller than the others\' '
+        'sub-cycles inside their step (coupling forces held); "off": every phase takes the smallest step')
     progress: bool = Field(True, description="show a progress bar")
 
     @model_validator(mode="after")

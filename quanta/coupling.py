@@ -1,0 +1,148 @@
+"""Coupling between phases: the ``coupling`` role and the stages that run its laws.
+
+A scene couples two named particle sets (of the same phase or of two phases) with a law::
+
+    [[coupling]]
+    name = "momentum"              # a registered component of role "coupling"
+    between = ["water", "rock"]    # particle sets: the law's first and second kind, in order
+    # ... the law's own parameters
+
+Each step, after both phases have been integrated to the same time, the core's coupling
+stage reads both sets through their :class:`~quanta.phase.ParticleView` (stable ids,
+per metre of thickness), asks the law for the force on every particle of both, and adds
+them to the views' accumulators.  Each phase holds these forces over the next step (a
+sub-cycling phase over all its sub-steps), so the impulse one set receives is exactly
+the one the other gives (``docs/phases.md``).  The physics lives in the laws (plugins);
+this module knows only sets, forces and torques.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from .component import Component
+from .errors import Problem, SceneError
+from .phase import SetData
+from .plan import Skipped, Stage
+
+
+class CouplingLaw(Component):
+    """Base of coupling laws (role ``"coupling"``).
+
+    A law says which kinds of set it couples (:attr:`kinds`, e.g. ``("fluid", "solid")``),
+    the centre distance beyond which a pair feels nothing (:meth:`cutoff`), and the forces
+    (:meth:`forces`).  Conformance (``quanta.testing.coupling``): total linear and angular
+    momentum exchanged is zero (torque on a disc = sum of r x f about its centre, r from
+    the centre to the particle the force acts on), no force beyond the cutoff, the same
+    forces after translating or rotating both sets together.
+    """
+
+    role = "coupling"
+    kinds: ClassVar[tuple[str, str]] = ("fluid", "solid")
+
+    def cutoff(self, radius_a: np.ndarray, radius_b: np.ndarray) -> np.ndarray:
+        """Centre distance (m) beyond which a pair (radius of a, radius of b; broadcast) feels nothing."""
+        raise NotImplementedError
+
+    def forces(self, a: SetData, b: SetData, dt: float):
+        """Forces and torques on every particle of ``a`` and ``b``: ``(fa (na, 2), ta (na,), fb (nb, 2),
+        tb (nb,))``, per metre of thickness (N/m, N m/m).  ``dt`` is the step they will be held over."""
+        raise NotImplementedError
+
+
+@dataclass
+class CouplingConfig:
+    """One validated ``[[coupling]]`` entry."""
+
+    law: CouplingLaw
+    between: tuple[str, str]
+    key: str                  # "coupling[0]", for messages
+
+
+def validate_couplings(raw, registry, file: str):
+    """The ``[[coupling]]`` tables; returns ``(list of CouplingConfig, problems)``."""
+    from .scene.validate import list_of_tables, validate_slot
+
+    if raw is None:
+        return [], []
+    tables, problems = list_of_tables(raw, "coupling", file)
+    out = []
+    for i, table in enumerate(tables):
+        key = f"coupling[{i}]"
+        between = table.get("between")
+        if not (isinstance(between, list) and len(between) == 2 and all(isinstance(s, str) for s in between)):
+            problems.append(Problem(file, f"{key}.between", between if "between" in table else "(missing)",
+                                    'required: the two particle sets it couples, e.g. between = ["water", "rock"]'))
+            between = None
+        law, p = validate_slot({k: v for k, v in table.items() if k != "between"}, "coupling", key, registry, file)
+        problems += p
+        if law is not None and between is not None:
+            out.append(CouplingConfig(law, tuple(between), key))
+    return out, problems
+
+
+class CouplingStage:
+    """Runs one law between two views: read both, add the forces to both."""
+
+    def __init__(self, config: CouplingConfig, view_a, view_b):
+        self.config = config
+        self.law = config.law
+        self.a, self.b = view_a, view_b
+        self.last = None  # (ids_a, fa, ta, ids_b, fb, tb) of the last evaluation, for tests and history
+
+    def run(self, dt: float) -> None:
+        a, b = self.a.data(), self.b.data()
+        fa, ta, fb, tb = self.law.forces(a, b, dt)
+        self.a.add_force(a.ids, fa, ta)
+        self.b.add_force(b.ids, fb, tb)
+        self.last = (a.ids, fa, ta, b.ids, fb, tb)
+
+    def stage(self) -> Stage:
+        law = self.law
+        return Stage("coupling", "coupling", f"{law.name}({self.a.name}, {self.b.name})", [f"coupling: {law.name}"],
+                     f"forces between {self.a.phase.name}.{self.a.name} and {self.b.phase.name}.{self.b.name} at the "
+                     "end of the step; each phase holds them over its next step (sub-steps included)", self.run)
+
+
+def build_couplings(scene, phases):
+    """Coupling stages for ``scene.couplings``, plus the stage that clears the accumulators first.
+
+    Returns ``(stages, coupling objects, skipped)``; a set name that no phase has, or a set of the
+    wrong kind, is a :class:`~quanta.errors.SceneError` naming the key and what is accepted."""
+    views = {}
+    for ph in phases:
+        for name, view in ph.views().items():
+            views[name] = view
+    problems, couplings = [], []
+    for cfg in scene.couplings:
+        chosen = []
+        for k, (set_name, kind) in enumerate(zip(cfg.between, cfg.law.kinds)):
+            view = views.get(set_name)
+            accepted = ", ".join(f"{n} ({v.kind})" for n, v in views.items() if v.kind == kind) or "(none)"
+            if view is None or view.kind != kind:
+                what = "no particle set has this name" if view is None else f"it is a {view.kind} set"
+                problems.append(Problem(scene.source, f"{cfg.key}.between[{k}]", set_name,
+                                        f"{what}; coupling {cfg.law.name!r} needs a {kind} set here: {accepted}"))
+            chosen.append(view)
+        if all(v is not None and v.kind == kind for v, kind in zip(chosen, cfg.law.kinds)):
+            couplings.append(CouplingStage(cfg, *chosen))
+    if problems:
+        raise SceneError(problems)
+    if not couplings:
+        return [], [], [Skipped("coupling", "coupling", "no [[coupling]] in the scene")] if len(phases) > 1 else []
+    touched = []
+    for c in couplings:
+        for ph in (c.a.phase, c.b.phase):
+            if ph not in touched:
+                touched.append(ph)
+
+    def clear(dt):
+        for ph in touched:
+            ph.clear_coupling()
+
+    stages = [Stage("coupling", "coupling", "clear", [], "zero the coupling forces of "
+                    + ", ".join(ph.name for ph in touched), clear)]
+    stages += [c.stage() for c in couplings]
+    return stages, couplings, []

@@ -1,0 +1,181 @@
+"""The phase protocol: what the run loop, the plan, the writer and the coupling stages
+ask of a phase (SPH fluids, BPM solids, a third party's).
+
+A phase plugin registers a component of role ``"phase"`` whose ``build(scene, config)``
+returns a :class:`Phase`.  The loop only ever talks to phases through this protocol
+(``docs/phases.md``):
+
+* set-up: :meth:`Phase.prime` (the state at t = 0: densities, forces);
+* stepping: :meth:`Phase.stable_dt`, :meth:`Phase.stages` (the stages of the cycle it
+  contributes, which the plan merges and runs), :meth:`Phase.check` (blow-up), and
+  :meth:`Phase.finished`; a phase that can take several sub-steps inside one step of the
+  loop says so with :attr:`Phase.subcycles` and offers :meth:`Phase.advance`;
+* output: :meth:`Phase.layout`, :meth:`Phase.frame`, :meth:`Phase.topologies`,
+  :meth:`Phase.history`;
+* state: :meth:`Phase.snapshot` / :meth:`Phase.restore` of *all* its state (a run
+  restored from a snapshot continues bit for bit as the original);
+* other phases: :meth:`Phase.views`, one :class:`ParticleView` per particle set.
+
+Units in views (one convention for the whole project): the simulation is two-dimensional,
+and every extensive quantity a view shows or takes is **per metre of thickness**: mass in
+kg/m, force in N/m, torque in N m/m.  SPH particles store their masses that way; a BPM
+phase, whose discs have a thickness, divides by it when it shows them and multiplies the
+forces it is given.
+"""
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class SetData:
+    """The state of one particle set at one moment, per metre of thickness (copies).
+
+    Attributes:
+        ids: (n,) int64, stable particle ids (the rows below follow them).
+        x: (n, 2) positions (m); v: (n, 2) velocities (m/s).
+        m: (n,) masses (kg per m of thickness).
+        radius: (n,) disc radius (m) for solids, smoothing length h (m) for fluid particles.
+        theta: (n,) rotation (rad), zeros where particles do not rotate.
+        omega: (n,) angular velocity (rad/s), zeros where particles do not rotate.
+        rho: (n,) density (kg/m^3) where the phase has one, else None.
+    """
+
+    ids: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    m: np.ndarray
+    radius: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    rho: np.ndarray | None = None
+
+    @property
+    def n(self) -> int:
+        return int(self.ids.shape[0])
+
+
+class ParticleView:
+    """One particle set of a phase as other phases see it: read its state, push on it.
+
+    Rows are found by stable ids at every access, so a phase that reorders or resizes its
+    arrays (SPH sorts by cell every step) never invalidates a view.  Forces and torques
+    added through :meth:`add_force` accumulate (per metre of thickness) until the phase
+    applies them; the phase clears them when a new coupling evaluation starts.
+    """
+
+    def __init__(self, phase: "Phase", set_name: str, kind: str, rotates: bool):
+        self.phase = phase
+        self.name = set_name
+        self.kind = kind          # "fluid", "solid", "wall", ...
+        self.rotates = rotates    # whether torques act (discs) or are ignored (SPH particles)
+
+    def data(self) -> SetData:
+        """The set's state now (see :class:`SetData`)."""
+        return self.phase.view_data(self.name)
+
+    def add_force(self, ids: np.ndarray, force: np.ndarray, torque: np.ndarray | None = None) -> None:
+        """Add forces (k, 2) (N/m) and torques (k,) (N m/m) to the particles with these ids."""
+        self.phase.view_add_force(self.name, np.asarray(ids, np.int64), np.asarray(force, np.float64),
+                                  None if torque is None else np.asarray(torque, np.float64))
+
+    def force(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ids, forces (n, 2) N/m, torques (n,) N m/m) accumulated since the last clear."""
+        return self.phase.view_force(self.name)
+
+    def __repr__(self) -> str:
+        return f"ParticleView({self.phase.name}.{self.name}, {self.kind})"
+
+
+class Phase(abc.ABC):
+    """The run-time object of one phase (returned by its component's ``build``)."""
+
+    #: the phase's name, as in the plan and in messages ("sph", "bpm")
+    name: str = ""
+    #: True when the phase can run several of its own steps inside one step of the loop
+    #: (:meth:`advance`); the loop then sub-cycles it where its step is much smaller
+    subcycles: bool = False
+
+    # -- set-up and stepping ---------------------------------------------------------
+    @abc.abstractmethod
+    def stages(self) -> list:
+        """The :class:`quanta.plan.Stage` objects this phase runs each step, in cycle slots."""
+
+    def skipped(self) -> list:
+        """:class:`quanta.plan.Skipped` entries: what the scene left out, with the reason."""
+        return []
+
+    @abc.abstractmethod
+    def prime(self) -> None:
+        """Make the state at t = 0 consistent (densities, pressures, forces) before the first step."""
+
+    @abc.abstractmethod
+    def stable_dt(self) -> float:
+        """The largest step (s) this phase takes safely from the present state."""
+
+    def advance(self, t_until: float, max_steps: int, step: int, dt: float | None = None) -> tuple[int, float]:
+        """Whole own steps in compiled code (phases with :attr:`subcycles`): without ``dt``, adaptive steps
+        that never pass ``t_until``; with ``dt``, exactly ``max_steps`` steps of ``dt``.
+        Returns (steps taken, last step)."""
+        raise NotImplementedError(f"phase {self.name!r} cannot sub-cycle")
+
+    def check(self, step: int, time: float) -> None:
+        """Raise :class:`quanta.errors.SimulationError` (naming step, time, set, particle, quantity) on blow-up."""
+
+    def finished(self) -> str | None:
+        """A message once the phase is done (e.g. a static problem at rest), else None."""
+        return None
+
+    def components_used(self) -> list[tuple[str, str]]:
+        """(role, name) of every component this phase runs, for provenance."""
+        return [("phase", self.name)]
+
+    # -- output ----------------------------------------------------------------------
+    @abc.abstractmethod
+    def layout(self) -> dict:
+        """Output set name -> field name -> (per-particle shape, dtype)."""
+
+    @abc.abstractmethod
+    def frame(self) -> dict:
+        """Output set name -> field name -> array: the rows of this moment (counts may change)."""
+
+    def topologies(self) -> dict:
+        """Output sets written as something other than points (``"lines"``)."""
+        return {}
+
+    def history(self) -> dict:
+        """Named scalars now, for ``/history``."""
+        return {}
+
+    # -- state -----------------------------------------------------------------------
+    @abc.abstractmethod
+    def snapshot(self):
+        """A deep copy of all the phase's state (particles and counts, bonds, contact history,
+        walls, time); :meth:`restore` of it continues the run exactly."""
+
+    @abc.abstractmethod
+    def restore(self, snap) -> None:
+        """Put back a :meth:`snapshot`."""
+
+    # -- other phases ----------------------------------------------------------------
+    def views(self) -> dict[str, ParticleView]:
+        """Particle set name -> :class:`ParticleView` (sets other phases may see and push on)."""
+        return {}
+
+    def view_data(self, set_name: str) -> SetData:
+        raise NotImplementedError
+
+    def view_add_force(self, set_name: str, ids, force, torque) -> None:
+        raise NotImplementedError
+
+    def view_force(self, set_name: str):
+        raise NotImplementedError
+
+    def clear_coupling(self) -> None:
+        """Zero the coupling forces accumulated through the views (a new evaluation starts)."""
+
+    def after_coupling(self) -> None:
+        """Called once all coupling stages of a step have added their forces."""

@@ -1,0 +1,146 @@
+"""The multi-phase runtime: views by id, coupling stages, sub-cycling, snapshot/restore."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import spring_coupling
+
+from quanta.errors import SceneError
+from quanta.registry import Registry
+from quanta.scene import Scene
+from quanta.simulation import Simulation
+from quanta.testing import coupling as coupling_suite
+from quanta.triggers import EverySteps
+
+REG = Registry(plugins=[spring_coupling])
+L = 0.02
+
+
+def coupled_scene(**run) -> dict:
+    """Water in a doubly periodic 20 mm box (1 mm spacing) with a bonded 2 x 2 steel puck moving and
+    spinning through it, coupled by the test spring law (no gravity: total momentum is conserved)."""
+    return {
+        "run": {"end_time": 1.0, "progress": False, **run},
+        "domain": {"box": [[0.0, L], [0.0, L]], "periodic": ["x", "y"]},
+        "sph": {"kernel": {"name": "cubic_spline"}, "density": {"name": "continuity"},
+                "eos": {"name": "tait", "c0": 10.0}, "viscosity": {"name": "laminar"}},
+        "fluid": [{"name": "water", "rho0": 1000.0, "nu": 1.0e-6,
+                   "fill": {"rectangle": [[0.0, L], [0.0, L]], "spacing": 1.0e-3}}],
+        "bpm": {"thickness": 1.0, "contact": {"name": "linear", "kn": 0.0, "ks": 0.0, "friction": 0.0},
+                "bond": {"name": "parallel_bond", "radius": {"name": "minimum", "multiplier": 1.0},
+                         "stiffness": {"name": "moduli", "modulus": 2e9, "kn_over_ks": 1.0},
+                         "tensile_strength": 1e15, "shear_strength": 1e15}},
+        "solid": [{"name": "puck", "density": 7800.0,
+                   "genesis": {"name": "lattice", "kind": "square", "radius": 1.0e-3,
+                               "box": [[0.008, 0.012], [0.008, 0.012]]},
+                   "velocity": ["0.3 - 50.0 * (y - 0.01)", "50.0 * (x - 0.01)"]}],
+        "coupling": [{"name": "spring", "between": ["water", "puck"], "stiffness": 2.0e3, "drag": 0.05,
+                      "margin": 5.0e-4}],
+    }
+
+
+def total_momentum(sim):
+    sph, bpm = sim.phase("sph"), sim.phase("bpm")
+    w = sph.views()["water"].data()
+    s = bpm.views()["puck"].data()
+    asm = bpm.asm  # on-time velocities of the discs (the view shows the displacement-averaged ones)
+    p = (w.m[:, None] * w.v).sum(axis=0) + (s.m[:, None] * asm.v).sum(axis=0)
+    scale = np.abs(w.m[:, None] * w.v).sum() + np.abs(s.m[:, None] * asm.v).sum()
+    return p, scale
+
+
+def run_and_record(data, steps):
+    sim = Simulation(Scene.from_dict(data, registry=REG))
+    rows = []
+    sim.run(max_steps=steps, observers=[(EverySteps(1), lambda s: rows.append(total_momentum(s)))])
+    return sim, rows
+
+
+def test_subcycled_coupling_exchanges_impulse_to_round_off():
+    """Each step of the loop the puck sub-cycles; the forces are held over the sub-steps and the
+    impulse the fluid gets is the one the puck loses: total momentum constant to round-off."""
+    sim, rows = run_and_record(coupled_scene(), 40)
+    bpm = sim.phase("bpm")
+    assert bpm.substeps > 20, f"the puck did not sub-cycle ({bpm.substeps} sub-steps)"
+    p0 = rows[0][0]
+    worst = max(np.abs(p - p0).max() / scale for p, scale in rows)
+    assert worst < 1e-12, f"total momentum drifted by {worst:.3g} of sum |m v|"
+    fl = sim.couplings[0].last
+    assert np.abs(fl[1]).max() > 0 and np.abs(fl[5]).max() > 0, "the law exerted no force or no torque"
+    # the fluid's own momentum did change (it exchanged momentum with the puck)
+    w = sim.phase("sph").views()["water"].data()
+    assert np.abs((w.m[:, None] * w.v).sum(axis=0)).max() > 1e3 * worst * rows[0][1]
+
+
+def test_without_subcycling_the_common_step_is_the_smallest():
+    sim, rows = run_and_record(coupled_scene(subcycling="off"), 5)
+    sph, bpm = sim.phase("sph"), sim.phase("bpm")
+    assert bpm.substeps == 1
+    assert sim.stable_dt() == pytest.approx(bpm.stable_dt())
+    p0 = rows[0][0]
+    assert max(np.abs(p - p0).max() / scale for p, scale in rows) < 1e-12
+
+
+def test_plan_prints_stages_steps_and_ratio():
+    sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
+    text = sim.plan.describe()
+    names = [f"{s.phase}.{s.name}" for s in sim.plan.stages]
+    assert names.index("sph.pair_loop") < names.index("bpm.advance") < names.index("sph.kick") \
+        < names.index("coupling.spring(water, puck)")
+    assert "sub-cycles" in text and "bpm.advance" in text
+    steps = "\n".join(sim.describe_steps())
+    assert "bpm sub-cycles" in steps and "sph: stable step" in steps
+
+
+def test_views_follow_particles_by_id_through_reordering():
+    sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
+    view = sim.phase("sph").views()["water"]
+    sim.run(max_steps=1)
+    before = view.data()
+    pick = before.ids[[3, 50, 200]]
+    sim.run(max_steps=6)  # SPH sorts its arrays by cell every step
+    after = view.data()
+    rows = [int(np.nonzero(after.ids == i)[0][0]) for i in pick]
+    frame = sim.frame()["water"]
+    for i, r in zip(pick, rows):
+        k = int(np.nonzero(frame["id"] == i)[0][0])
+        assert np.array_equal(frame["x"][k], after.x[r])
+    # a force added through the view lands on those particles, wherever their rows are now
+    sph = sim.phase("sph")
+    sph.clear_coupling()
+    view.add_force(pick, np.array([[1.0, 0.0], [0.0, 2.0], [3.0, 3.0]]))
+    ids, f, _ = view.force()
+    got = {int(i): f[k].tolist() for k, i in enumerate(ids) if i in pick}
+    assert got == {int(pick[0]): [1.0, 0.0], int(pick[1]): [0.0, 2.0], int(pick[2]): [3.0, 3.0]}
+
+
+def test_snapshot_restore_continues_bit_for_bit():
+    """All state of both phases (and the held coupling forces) is in the snapshot."""
+    sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
+    sim.run(max_steps=3)
+    snap = sim.snapshot()
+    sim.run(max_steps=8)
+    a = sim.frame()
+    sim.restore(snap)
+    sim.run(max_steps=8)
+    b = sim.frame()
+    for name in a:
+        for field in a[name]:
+            assert np.array_equal(a[name][field], b[name][field]), f"{name}.{field} differs after a restore"
+
+
+def test_spring_law_passes_the_coupling_conformance_suite():
+    coupling_suite.check_all(spring_coupling.Spring.from_example())
+
+
+def test_coupling_names_unknown_or_wrong_sets():
+    data = coupled_scene()
+    data["coupling"][0]["between"] = ["water", "pluck"]
+    with pytest.raises(SceneError, match=r"coupling\[0\]\.between\[1\].*puck \(solid\)"):
+        Simulation(Scene.from_dict(data, registry=REG))
+    data["coupling"][0]["between"] = ["puck", "water"]
+    with pytest.raises(SceneError, match=r"coupling\[0\]\.between\[0\].*it is a solid set"):
+        Simulation(Scene.from_dict(data, registry=REG))
+    data["coupling"][0].pop("between")
+    with pytest.raises(SceneError, match=r"coupling\[0\]\.between.*required"):
+        Scene.from_dict(data, registry=REG)
