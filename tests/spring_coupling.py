@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import Field
 
 from quanta import hookimpl
-from quanta.component import Params
+from quanta.component import Component, Params
 from quanta.coupling import CouplingLaw
 
 
@@ -52,6 +52,22 @@ class Spring(CouplingLaw):
         return fa, np.zeros(a.n), fb, tb
 
 
+class SwirlParams(Params):
+    amplitude: float = Field(1.0, description="(m/s^2)")
+
+
+class Swirl(Component):
+    """A body force that depends on position (for the test that the BPM phase refuses one)."""
+
+    role = "body_force"
+    name = "swirl_test"
+    summary = "test body force a = amplitude (-y, x)"
+    Params = SwirlParams
+
+    def is_zero(self) -> bool:
+        return self.params.amplitude == 0.0
+
+
 @hookimpl
 def quanta_components():
-    return [Spring]
+    return [Spring, Swirl]

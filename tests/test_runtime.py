@@ -144,3 +144,22 @@ def test_coupling_names_unknown_or_wrong_sets():
     data["coupling"][0].pop("between")
     with pytest.raises(SceneError, match=r"coupling\[0\]\.between.*required"):
         Scene.from_dict(data, registry=REG)
+
+
+def test_gravity_acts_on_solids_too():
+    """[body_force] pulls discs as well as fluid: a bonded puck in free fall drops g t^2 / 2."""
+    data = coupled_scene()
+    for key in ("sph", "fluid", "coupling"):
+        data.pop(key)
+    data["domain"]["periodic"] = []
+    data["solid"][0]["velocity"] = ["0.0", "0.0"]
+    data["body_force"] = {"acceleration": [0.0, -9.81]}
+    data["run"]["end_time"] = 0.01
+    sim = Simulation(Scene.from_dict(data, registry=REG))
+    y0 = sim.phase("bpm").asm.x[:, 1].copy()
+    sim.run()
+    drop = y0 - sim.phase("bpm").asm.x[:, 1]
+    assert np.allclose(drop, 0.5 * 9.81 * 0.01**2, rtol=1e-6)
+    data["body_force"] = {"name": "swirl_test", "amplitude": 1.0}
+    with pytest.raises(SceneError, match=r"body_force.name = 'swirl_test'.*only a uniform body force"):
+        Simulation(Scene.from_dict(data, registry=REG))

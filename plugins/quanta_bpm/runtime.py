@@ -72,7 +72,9 @@ class BPMRuntime(Phase):
         self.ts = scene.core.time_step
         self.cracks: list[tuple] = []
         self._recorded = np.zeros(self.asm.bonds.n, bool)
-        #: forces applied by the scene (groups), N; the coupling forces (N/m through the views) come on top
+        self.gravity = self._body_force(scene)
+        asm.fext += asm.m[:, None] * self.gravity[None, :]
+        #: forces applied by the scene (groups, the body force), N; the coupling forces (N/m through the views) on top
         self.f_applied = asm.fext.copy()
         self.f_couple = np.zeros((asm.n, 2))   # N/m, accumulated by coupling stages, held over the next step
         self.t_couple = np.zeros(asm.n)        # N m/m
@@ -114,6 +116,17 @@ class BPMRuntime(Phase):
                     asm.fext[sel] += np.asarray(g.force) / sel.size
                 self.group_of[sel] = len(self.groups)
                 self.groups.append((solid.name, g.name, sel))
+
+    def _body_force(self, scene) -> np.ndarray:
+        """The [body_force] acceleration (m/s^2) every disc feels (m g); only a uniform one applies to discs."""
+        bf = scene.slots.get("body_force")
+        if bf is None or (hasattr(bf, "is_zero") and bf.is_zero()):
+            return np.zeros(2)
+        if bf.name != "uniform":
+            raise SceneError([Problem(scene.source, "body_force.name", bf.name,
+                                      "the BPM phase applies only a uniform body force to its discs (name = \"uniform\"); "
+                                      f"{bf.name!r} may depend on position")])
+        return np.asarray(bf.prm(), np.float64)
 
     def _seated(self, platen):
         """The platen's point, moved along its normal onto the nearest disc if ``seat = true``."""
