@@ -51,3 +51,24 @@ def quanta_benchmarks():
         (``n``, ``threads``, ``steps``) and returning a mapping of figures to print,
         plus a one-line ``summary``.
     """
+
+
+@hookspec
+def quanta_conformance():
+    """Return the conformance suites of the roles this plugin defines.
+
+    Called by :meth:`quanta.registry.Registry.conformance_suites` (by quanta's own
+    test suite and by plugin authors' tests), never when a scene runs; import the
+    checks inside the implementation so that loading the plugin stays cheap.
+
+    Returns:
+        A mapping from role (e.g. ``"kernel"``) to its suite: an object with
+        ``check_all(component, registry=None)`` that raises ``AssertionError`` with a
+        readable message when ``component`` (an instance, built from one of its
+        ``examples``) breaks the role's contract.  Suites that run a scene look the
+        component up in ``registry``.  A plugin gives suites only for the roles it
+        defines: a plugin that adds a component to an existing role returns nothing
+        for it.  Two plugins giving a suite for the same role are an error, like two
+        components with the same role and name.  The core gives the suites of its own
+        roles (``coupling``, ``phase``) through this hook too.
+    """

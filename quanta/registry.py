@@ -3,7 +3,8 @@
 A :class:`Registry` owns its own pluggy plugin manager (there is no module-global
 state: two registries in one process are independent).  By default it loads every
 plugin announced in the ``quanta`` entry-point group -- quanta's own physics and
-third-party packages alike.
+third-party packages alike -- plus the core's own plugin (:mod:`quanta.testing.plugin`),
+which gives the conformance suites of the roles the core defines (``coupling``, ``phase``).
 """
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ from .component import Component
 from .errors import RegistryError
 
 ENTRY_POINT_GROUP = "quanta"
+#: the name under which every registry registers the core's own plugin
+CORE_PLUGIN = "quanta-core"
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,9 @@ class Registry:
     def __init__(self, entry_points: bool = True, plugins=()):
         self.pm = pluggy.PluginManager("quanta")
         self.pm.add_hookspecs(hookspecs)
+        from .testing import plugin as core_plugin
+
+        self.pm.register(core_plugin, name=CORE_PLUGIN)
         if entry_points:
             self.pm.load_setuptools_entrypoints(ENTRY_POINT_GROUP)
         for plugin in plugins:
@@ -76,6 +82,8 @@ class Registry:
         for plug, dist in self.pm.list_plugin_distinfo():
             if plug is plugin:
                 return dist.project_name, dist.version
+        if plugin is self.pm.get_plugin(CORE_PLUGIN):
+            return "quanta", _version()
         return "(registered in code)", ""
 
     def _collect(self) -> None:
@@ -136,6 +144,35 @@ class Registry:
             msg += f"; did you mean {close[0]!r}?"
         return msg
 
+    def conformance_suites(self) -> dict:
+        """Every role's conformance suite, role -> suite, merged over the plugins'
+        ``quanta_conformance`` hooks (the core's own roles included).
+
+        Raises :class:`RegistryError` when two plugins give a suite for the same role, or
+        a suite has no ``check_all``.
+        """
+        suites: dict = {}
+        owner: dict[str, tuple[str, str]] = {}
+        for impl in self.pm.hook.quanta_conformance.get_hookimpls():
+            plugin_name = self.pm.get_name(impl.plugin) or repr(impl.plugin)
+            dist, _ = self._provider(impl.plugin)
+            for role, suite in dict(impl.function() or {}).items():
+                if not callable(getattr(suite, "check_all", None)):
+                    raise RegistryError(
+                        f"plugin {plugin_name!r} returned {suite!r} as the conformance suite of role {role!r}; "
+                        "expected an object with check_all(component, registry=None)"
+                    )
+                if role in suites:
+                    other, other_dist = owner[role]
+                    raise RegistryError(
+                        f"two conformance suites for role {role!r}: {_describe(suites[role])} (plugin {other!r}, "
+                        f"{other_dist}) and {_describe(suite)} (plugin {plugin_name!r}, {dist}); "
+                        "a role's suite belongs to the plugin that defines the role"
+                    )
+                suites[role] = suite
+                owner[role] = (plugin_name, dist)
+        return dict(sorted(suites.items()))
+
     def benchmarks(self) -> dict:
         out: dict = {}
         for impl in self.pm.hook.quanta_benchmarks.get_hookimpls():
@@ -144,3 +181,17 @@ class Registry:
                     raise RegistryError(f"two benchmarks named {key!r}")
                 out[key] = bench
         return out
+
+
+def _describe(suite) -> str:
+    """A suite's dotted name for messages: the module, or the module and name of its check."""
+    if hasattr(suite, "__name__") and hasattr(suite, "__spec__"):  # a module
+        return suite.__name__
+    check = getattr(suite, "check", None) or getattr(suite, "check_all")
+    return f"{getattr(check, '__module__', '?')}.{getattr(check, '__qualname__', repr(check))}"
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__

@@ -1,28 +1,140 @@
-"""The public conformance suites, run over every registered component of their roles."""
+"""The public conformance suites, run over every registered component of their roles.
+
+Each plugin ships the suites of the roles it defines through the ``quanta_conformance``
+hook; ``Registry.conformance_suites()`` merges them (the core's ``coupling`` and ``phase`` included).
+"""
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from quanta import hookimpl
+from quanta.component import Component, Params
+from quanta.errors import RegistryError
 from quanta.registry import Registry
-from quanta.testing import SUITES
-from quanta.testing import eos as eos_suite
-from quanta.testing import kernels as kernel_suite
+from quanta.testing import Suite, check_examples, roles_without_suite
+from quanta_sph.testing import eos as eos_suite
+from quanta_sph.testing import kernels as kernel_suite
 
 REG = Registry()
+SUITES = REG.conformance_suites()
 ALL = [(e, i) for e in REG.entries() for i in range(len(e.component.examples))]
+
+
+def assert_every_role_has_a_suite(registry):
+    missing = roles_without_suite(registry)
+    assert not missing, (f"roles without a conformance suite (the plugin that defines a role returns "
+                         f"its suite from quanta_conformance): {missing}")
 
 
 def test_every_registered_role_has_a_conformance_suite():
     """Fails when a component is registered (ours or a third party's) whose role has no suite."""
-    missing = sorted({e.role for e in REG.entries()} - set(SUITES))
-    assert not missing, f"roles without a conformance suite in quanta.testing.SUITES: {missing}"
+    assert_every_role_has_a_suite(REG)
 
 
 @pytest.mark.parametrize("entry,example", ALL, ids=[f"{e.role}-{e.name}[{i}]" for e, i in ALL])
 def test_conformance_suite(entry, example):
     """The role's public suite, over every registered component and each of its example parameter sets."""
     SUITES[entry.role].check_all(entry.component.from_example(example), registry=REG)
+
+
+# -- a plugin with a role of its own ships the role's suite; the core is not edited --------------
+class _GainParams(Params):
+    gain: float = 1.0
+
+
+class _Thermostat(Component):
+    role = "thermostat"  # a role no built-in plugin defines
+    name = "constant_gain"
+    summary = "a role of a third party's own (test)"
+    Params = _GainParams
+    examples = [{"gain": 0.5}, {"gain": 2.0}]
+
+
+def _check_thermostat(thermostat, registry=None):
+    assert thermostat.params.gain > 0, f"{thermostat.name}: gain must be > 0"
+
+
+class _ThermostatPlugin:
+    @hookimpl
+    def quanta_components(self):
+        return [_Thermostat]
+
+    @hookimpl
+    def quanta_conformance(self):
+        return {"thermostat": Suite(_check_thermostat)}
+
+
+class _ThermostatWithoutSuite:
+    @hookimpl
+    def quanta_components(self):
+        return [_Thermostat]
+
+
+def test_a_new_role_with_its_own_suite_passes_without_a_core_edit():
+    reg = Registry(plugins=[_ThermostatPlugin()])
+    assert "thermostat" in reg.roles() and "thermostat" in reg.conformance_suites()
+    assert_every_role_has_a_suite(reg)
+    check_examples(_Thermostat, registry=reg)
+    with pytest.raises(AssertionError, match="gain must be > 0"):
+        reg.conformance_suites()["thermostat"].check_all(_Thermostat(_GainParams(gain=-1.0)))
+
+
+def test_a_new_role_without_a_suite_is_reported():
+    reg = Registry(entry_points=False, plugins=[_ThermostatWithoutSuite()])
+    assert roles_without_suite(reg) == ["thermostat"]
+    with pytest.raises(AssertionError, match="thermostat"):
+        assert_every_role_has_a_suite(reg)
+
+
+class _KernelSuitePlugin:
+    """Gives a suite for ``kernel``, a role quanta_sph defines: a clash."""
+
+    @hookimpl
+    def quanta_conformance(self):
+        return {"kernel": Suite(_check_thermostat)}
+
+
+def test_two_suites_for_one_role_is_an_error_naming_both():
+    reg = Registry()
+    reg.register(_KernelSuitePlugin(), name="my_kernels")
+    with pytest.raises(RegistryError, match="two conformance suites for role 'kernel'") as err:
+        reg.conformance_suites()
+    msg = str(err.value)
+    assert "quanta_sph.testing.kernels (plugin 'sph', quanta)" in msg
+    assert "test_conformance._check_thermostat (plugin 'my_kernels'" in msg
+
+
+def test_a_suite_without_check_all_is_an_error():
+    class _Bad:
+        @hookimpl
+        def quanta_conformance(self):
+            return {"thermostat": object()}
+
+    with pytest.raises(RegistryError, match="check_all"):
+        Registry(entry_points=False, plugins=[_Bad()]).conformance_suites()
+
+
+def test_the_core_gives_the_suites_of_its_own_roles():
+    from quanta.testing import coupling, phase
+
+    assert Registry(entry_points=False).conformance_suites() == {"coupling": coupling, "phase": phase}
+    assert SUITES["phase"] is phase and SUITES["coupling"] is coupling
+
+
+def test_the_core_kit_imports_no_physics_plugin():
+    code = ("import sys, quanta.testing, quanta.testing.phase, quanta.testing.plugin\n"
+            "from quanta.registry import Registry\n"
+            "assert list(Registry(entry_points=False).conformance_suites()) == ['coupling', 'phase']\n"
+            "leaked = sorted(m for m in sys.modules if m.split('.')[0] in ('quanta_sph', 'quanta_bpm'))\n"
+            "assert not leaked, leaked\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
 KERNELS = [REG.get("kernel", n).from_example() for n in REG.names("kernel")]
 EOSES = [(f"{n}[{i}]", REG.get("eos", n).from_example(i)) for n in REG.names("eos")
          for i in range(len(REG.get("eos", n).examples))]

@@ -38,3 +38,20 @@ def test_hooks_md_wall_plugin_example_runs(tmp_path, monkeypatch):
     u = st["v"][st["kind"] == 0, 0]
     # free slip: no wall drag, the whole channel accelerates as a plug: u = F t
     assert np.allclose(u, 2.0e-4 * 0.02, rtol=1e-6)
+
+
+def test_hooks_md_conformance_example_runs(tmp_path, monkeypatch):
+    """The quanta_conformance example: a plugin with a role of its own and the role's suite."""
+    from quanta.testing import check_examples, roles_without_suite
+
+    text = (DOCS / "hooks.md").read_text()
+    section = text.split("## `quanta_conformance`")[1].split("## ")[0]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    (tmp_path / "my_thermostats_doc.py").write_text(code)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import my_thermostats_doc as mod
+
+    reg = Registry(plugins=[mod])
+    assert roles_without_suite(reg) == []
+    check_examples(mod.Berendsen, registry=reg)
+    reg.conformance_suites()["thermostat"].check_all(mod.Berendsen())

@@ -5,7 +5,7 @@ from conftest import ROOT, load_example
 
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
-from quanta.testing import pressure, sph
+from quanta_sph.testing import pressure, scenes
 
 LOCK = ROOT / "examples" / "lock_exchange" / "scene.toml"
 
@@ -15,8 +15,8 @@ def test_two_fluid_box_conserves_momentum_and_mass_over_a_run(form):
     """A stirred, doubly periodic box of two fluids (density ratio 2/3), no external force:
     after 200 steps the total momentum has not moved by more than round-off, and each fluid
     keeps its particles and its mass exactly."""
-    sim, ph = sph.build(pressure.two_fluid_box({"name": form}))
-    sph.stir(ph, seed=11, speed=0.05)
+    sim, ph = scenes.build(pressure.two_fluid_box({"name": form}))
+    scenes.stir(ph, seed=11, speed=0.05)
     st = ph.store
     scale = float(np.sum(st["m"][:, None] * np.abs(st["v"])))
     mass0 = {s.name: st["m"][st["set"] == s.index].sum() for s in st.sets}

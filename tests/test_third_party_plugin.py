@@ -46,3 +46,13 @@ def test_entry_point_plugin_runs_in_a_scene(installed_plugin):
     assert ("body_force", "kolmogorov") in sim.phases[0].components_used()
     assert {"role": "body_force", "name": "kolmogorov", "plugin": "kolmogorov",
             "distribution": "quanta-kolmogorov", "version": "0.1.0"} in sim.components_used()
+
+
+def test_entry_point_plugin_passes_the_suite_of_its_role(installed_plugin):
+    """A plugin that adds a component to a role another plugin defines ships no suite: the
+    role's own suite (here quanta_sph's body_force suite) checks it."""
+    from quanta.testing import check_examples, roles_without_suite
+
+    reg = Registry()
+    assert roles_without_suite(reg) == []
+    check_examples(reg.get("body_force", "kolmogorov"), registry=reg)

@@ -20,3 +20,10 @@ def quanta_benchmarks():
     from .bench import BENCHMARKS
 
     return BENCHMARKS
+
+
+@hookimpl
+def quanta_conformance():
+    from .testing import SUITES
+
+    return SUITES

@@ -1,16 +1,20 @@
-"""Conformance checks for the BPM roles: bond, contact, damping, genesis and the bond rules.
+"""Conformance kit of the BPM roles (bond, contact, damping, genesis and the bond rules),
+shipped by the plugin that defines them.
 
 Each check drives the compiled loops of ``quanta_bpm`` (through a two-disc
 :class:`quanta_bpm.assembly.Assembly`) and compares them with the readable laws in
 :mod:`quanta_bpm.reference`.  A third-party bond model passes when the constants it
 returns (``constants(ri, rj, thickness)``) make a bond that rests at its installed
 state, conserves momentum and angular momentum, and breaks in the mode exceeded.
+:data:`SUITES` is what :mod:`quanta_bpm.plugin` returns from the ``quanta_conformance`` hook.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+
+from quanta.testing import Suite
 
 
 def _pair(ri, rj, angle, gap=0.0):
@@ -212,3 +216,14 @@ def check_bond_stiffness(rule, registry=None):
     kn2, ks2 = rule.per_area(rj, ri)
     assert (np.asarray(kn) > 0).all() and (np.asarray(ks) > 0).all(), f"{rule.name}: stiffness must be > 0"
     assert np.allclose(kn, kn2) and np.allclose(ks, ks2), f"{rule.name}: not symmetric"
+
+
+#: every BPM role and the suite that checks its components: ``SUITES[role].check_all(component)``
+SUITES = {
+    "bond": Suite(check_bond),
+    "contact": Suite(check_contact),
+    "damping": Suite(check_damping),
+    "genesis": Suite(check_genesis),
+    "bond_radius": Suite(check_bond_radius),
+    "bond_stiffness": Suite(check_bond_stiffness),
+}

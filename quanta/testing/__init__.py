@@ -1,40 +1,77 @@
-"""Public conformance checks for components, ours and third parties'.
+"""Public conformance checks for components: the core's kit.
 
-Each role has a module of checks (``quanta.testing.kernels``, ``quanta.testing.eos``,
-...) that take a component and raise ``AssertionError`` with a readable message when
-it misbehaves.  quanta's own test suite runs them over every registered component;
-a plugin author runs them on theirs (see ``docs/plugin-authors.md``)::
+A role's *suite* is any object with ``check_all(component, registry=None)`` that raises
+``AssertionError`` with a readable message when the component misbehaves.  Each plugin
+ships the suites of the roles it defines and returns them from the
+:func:`quanta.hookspecs.quanta_conformance` hook (``quanta_sph.testing`` for the SPH
+roles, ``quanta_bpm.testing`` for the BPM ones); :meth:`quanta.registry.Registry.conformance_suites`
+merges them.  A plugin author runs the suite of a role on their component (see
+``docs/plugin-authors.md``)::
 
-    from quanta.testing import kernels
-    kernels.check_all(MyKernel())
+    from quanta.registry import Registry
+    Registry().conformance_suites()["kernel"].check_all(MyKernel())
+
+This package holds only what the core itself defines, and imports no physics plugin:
+
+* the suites of the core's own roles (:data:`CORE_ROLES`: ``coupling``, ``phase``), contributed
+  through the same hook by the core plugin :mod:`quanta.testing.plugin`, which every
+  :class:`~quanta.registry.Registry` registers;
+* generic helpers: :class:`Suite` (a suite made of one check function),
+  :func:`check_examples` (a component class over each of its example parameter sets)
+  and :func:`roles_without_suite`.
 """
-from types import SimpleNamespace
+from __future__ import annotations
 
-from . import bpm, density, energy, eos, kernels, misc, pressure, viscosity, walls
+import importlib
+from dataclasses import dataclass
+from typing import Callable
 
-#: every role and the suite that checks its components: ``SUITES[role].check_all(component)``
-SUITES = {
-    "kernel": kernels,
-    "eos": eos,
-    "density": density,
-    "pressure_gradient": pressure,
-    "density_diffusion": SimpleNamespace(check_all=density.check_diffusion),
-    "smoothing_length": SimpleNamespace(check_all=density.check_smoothing_length),
-    "viscosity": viscosity,
-    "velocity_correction": SimpleNamespace(check_all=viscosity.check_velocity_correction),
-    "shifting": SimpleNamespace(check_all=viscosity.check_shifting),
-    "wall": walls,
-    "energy": SimpleNamespace(check_all=energy.check_energy_conserved),
-    "heat": SimpleNamespace(check_all=energy.check_heat),
-    "body_force": SimpleNamespace(check_all=misc.check_body_force),
-    "boundary": SimpleNamespace(check_all=misc.check_boundary),
-    "phase": SimpleNamespace(check_all=misc.check_phase),
-    "bond": SimpleNamespace(check_all=bpm.check_bond),
-    "contact": SimpleNamespace(check_all=bpm.check_contact),
-    "damping": SimpleNamespace(check_all=bpm.check_damping),
-    "genesis": SimpleNamespace(check_all=bpm.check_genesis),
-    "bond_radius": SimpleNamespace(check_all=bpm.check_bond_radius),
-    "bond_stiffness": SimpleNamespace(check_all=bpm.check_bond_stiffness),
-}
+#: the roles the core itself defines; each is a module ``quanta.testing.<role>`` with ``check_all``
+CORE_ROLES: tuple[str, ...] = ("coupling", "phase")
 
-__all__ = ["SUITES", "bpm", "kernels", "eos", "density", "pressure", "energy", "viscosity", "walls", "misc"]
+
+@dataclass(frozen=True)
+class Suite:
+    """A conformance suite made of one check function ``check(component, registry=None)``.
+
+    A module with a ``check_all`` function is a suite as it is; ``Suite`` wraps a single
+    check (``Suite(check_heat)``) where a module holds the checks of several roles.
+    """
+
+    check: Callable
+    summary: str = ""
+
+    def check_all(self, component, registry=None) -> None:
+        self.check(component, registry=registry)
+
+
+def core_suites() -> dict:
+    """The suites of the roles the core defines (:data:`CORE_ROLES`), role -> suite."""
+    return {role: importlib.import_module(f"{__name__}.{role}") for role in CORE_ROLES}
+
+
+def roles_without_suite(registry) -> list[str]:
+    """Roles with a component in ``registry`` but no conformance suite from any of its plugins."""
+    return sorted({e.role for e in registry.entries()} - set(registry.conformance_suites()))
+
+
+def check_examples(component_cls, registry=None) -> None:
+    """Run the suite of ``component_cls.role`` over each of its ``examples`` parameter sets.
+
+    ``registry`` (default: a new :class:`~quanta.registry.Registry` of the installed
+    plugins) gives the suite and is where suites that run a scene look the component up,
+    so the component must be registered there.
+    """
+    if registry is None:
+        from ..registry import Registry
+
+        registry = Registry()
+    suites = registry.conformance_suites()
+    if component_cls.role not in suites:
+        raise AssertionError(f"no conformance suite for role {component_cls.role!r}: "
+                             "the plugin that defines the role returns one from quanta_conformance")
+    for i in range(len(component_cls.examples)):
+        suites[component_cls.role].check_all(component_cls.from_example(i), registry=registry)
+
+
+__all__ = ["CORE_ROLES", "Suite", "check_examples", "core_suites", "roles_without_suite"]

@@ -3,14 +3,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import sph
+from . import scenes
 
 
 def check_lattice_at_rest(density, registry=None, steps: int = 5, tol: float = 1e-3) -> None:
     """A uniform lattice at rest has the reference density (to ``tol``: an unnormalised
     summation carries the kernel's lattice error) and keeps it exactly."""
     params = density.params.model_dump()
-    sim, ph = sph.build(sph.box_scene(400, density={"name": density.name, **params}), registry)
+    sim, ph = scenes.build(scenes.box_scene(400, density={"name": density.name, **params}), registry)
     st = ph.store
     rho = st["rho"].copy()
     assert np.allclose(rho, 1000.0, rtol=tol), f"{density.name}: lattice at rest has rho = {rho.min()}..{rho.max()} != rho0"
@@ -23,9 +23,9 @@ def check_lattice_at_rest(density, registry=None, steps: int = 5, tol: float = 1
 def check_uniform_translation(density, registry=None) -> None:
     """Moving the whole lattice at one velocity changes no density."""
     params = density.params.model_dump()
-    data = sph.box_scene(400, density={"name": density.name, **params})
+    data = scenes.box_scene(400, density={"name": density.name, **params})
     data["fluid"][0]["velocity"] = [0.3, -0.2]
-    sim, ph = sph.build(data, registry)
+    sim, ph = scenes.build(data, registry)
     for _ in range(5):
         ph.step(1e-4)
     rho = ph.store["rho"]
@@ -41,14 +41,14 @@ def check_smoothing_length(smoothing, registry=None) -> None:
     """Smoothing-length evolution: a uniform lattice keeps h = h_over_dx dx; a compressed
     particle gets a smaller h and an expanded one a larger h; pair forces still conserve momentum."""
     params = smoothing.params.model_dump()
-    data = sph.box_scene(400, smoothing_length={"name": smoothing.name, **params}, density={"name": "summation"})
-    sim, ph = sph.build(data, registry)
+    data = scenes.box_scene(400, smoothing_length={"name": smoothing.name, **params}, density={"name": "summation"})
+    sim, ph = scenes.build(data, registry)
     st = ph.store
     h0 = ph.h
     # (summation density carries the kernel's lattice error, ~1e-4: h is uniform, and h0 to 1e-3)
     assert np.allclose(st["h"], st["h"][0], rtol=1e-12) and np.allclose(st["h"], h0, rtol=1e-3), \
         f"{smoothing.name}: a uniform lattice has h = {st['h'].min()}..{st['h'].max()}, not h0 = {h0}"
-    sph.stir(ph, seed=13, dx_frac=0.25, speed=0.1, drho=0.0)
+    scenes.stir(ph, seed=13, dx_frac=0.25, speed=0.1, drho=0.0)
     h, rho = st["h"], st["rho"]
     dense, sparse = np.argmax(rho), np.argmin(rho)
     assert h[dense] < h[sparse], f"{smoothing.name}: h does not shrink where the density is higher"
@@ -59,13 +59,13 @@ def check_smoothing_length(smoothing, registry=None) -> None:
 def _diffusion_only(diffusion, registry, seed):
     """drho of a stirred box with and without the diffusion component: (box runtime, diffusion part of drho)."""
     params = diffusion.params.model_dump()
-    data = sph.box_scene(400)
-    sim, ph = sph.build(data, registry)
-    sph.stir(ph, seed=seed, dx_frac=0.0, speed=0.0, drho=0.01)  # on the lattice, at rest: only diffusion acts
+    data = scenes.box_scene(400)
+    sim, ph = scenes.build(data, registry)
+    scenes.stir(ph, seed=seed, dx_frac=0.0, speed=0.0, drho=0.01)  # on the lattice, at rest: only diffusion acts
     base = ph.store["drho"].copy()
     rho = ph.store["rho"].copy()
-    data = sph.box_scene(400, density_diffusion={"name": diffusion.name, **params})
-    sim, ph = sph.build(data, registry)
+    data = scenes.box_scene(400, density_diffusion={"name": diffusion.name, **params})
+    sim, ph = scenes.build(data, registry)
     ph.store["rho"][:] = rho
     ph.prime()
     return ph, ph.store["drho"] - base
@@ -75,7 +75,7 @@ def check_diffusion(diffusion, registry=None) -> None:
     """Density diffusion: nothing on a uniform lattice at rest; on one with a scattered density it
     conserves sum V drho (mass stays in the density field), and it smooths: sum V (rho - mean) drho < 0."""
     params = diffusion.params.model_dump()
-    sim, ph = sph.build(sph.box_scene(400, density_diffusion={"name": diffusion.name, **params}), registry)
+    sim, ph = scenes.build(scenes.box_scene(400, density_diffusion={"name": diffusion.name, **params}), registry)
     assert np.abs(ph.store["drho"]).max() < 1e-9, f"{diffusion.name}: density diffusion on a uniform lattice"
     ph, d = _diffusion_only(diffusion, registry, seed=5)
     st = ph.store

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import sph
+from . import scenes
 
 
 def gas_box(energy: dict, heat: dict | None = None, n: int = 400) -> dict:
@@ -12,18 +12,18 @@ def gas_box(energy: dict, heat: dict | None = None, n: int = 400) -> dict:
              "viscosity": {"name": "artificial", "alpha": 1.0, "beta": 2.0}}
     if heat is not None:
         extra["heat"] = heat
-    data = sph.box_scene(n, **extra)
+    data = scenes.box_scene(n, **extra)
     fl = data["fluid"][0]
     fl.update({"rho0": 1.0, "nu": 0.0})
     return data
 
 
 def _stirred(data, registry, seed):
-    sim, ph = sph.build(data, registry)
+    sim, ph = scenes.build(data, registry)
     st = ph.store
     rng = np.random.default_rng(seed)
     st["e"][:] = 2.5 * (1 + rng.uniform(-0.3, 0.3, st.n))
-    sph.stir(ph, seed=seed, speed=0.3, drho=0.05)
+    scenes.stir(ph, seed=seed, speed=0.3, drho=0.05)
     return ph, st
 
 

@@ -1,4 +1,4 @@
-"""Conformance checks for the smaller roles: body forces, boundaries and phases."""
+"""Conformance checks for the smaller SPH roles: body forces (``body_force``) and boundaries (``boundary``)."""
 from __future__ import annotations
 
 import math
@@ -27,8 +27,3 @@ def check_boundary(boundary, registry=None) -> None:
     boundary.apply(x, lo, length)
     assert np.array_equal(x, once), f"{boundary.name}: apply is not idempotent"
 
-
-def check_phase(phase, registry=None) -> None:
-    """A phase declares its scene keys and can validate and build."""
-    assert phase.keys and all(isinstance(k, str) for k in phase.keys), f"{phase.name}: no scene keys"
-    assert callable(getattr(phase, "validate_scene", None)) and callable(getattr(phase, "build", None))

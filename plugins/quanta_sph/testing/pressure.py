@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import sph
+from . import scenes
 
 
 def check_antisymmetric(form, registry=None, seed: int = 0) -> None:
@@ -23,9 +23,9 @@ def check_antisymmetric(form, registry=None, seed: int = 0) -> None:
 
 
 def two_fluid_box(form: dict, density: str = "multiphase_continuity", n: int = 400) -> dict:
-    """The periodic box of ``sph.box_scene`` with its right half a second fluid 1.5 times denser
+    """The periodic box of ``scenes.box_scene`` with its right half a second fluid 1.5 times denser
     (same pressure: Tait with a background pressure)."""
-    data = sph.box_scene(n, pressure_gradient=form, density={"name": density})
+    data = scenes.box_scene(n, pressure_gradient=form, density={"name": density})
     data["sph"]["eos"] = {"name": "tait", "c0": 10.0, "background_pressure": 1e4}
     (x0, x1), (y0, y1) = data["domain"]["box"]
     water = data["fluid"][0]
@@ -38,8 +38,8 @@ def two_fluid_box(form: dict, density: str = "multiphase_continuity", n: int = 4
 
 def check_two_fluid_momentum(form, registry=None) -> None:
     """In a stirred periodic box of two fluids (density ratio 2/3) the pair forces sum to zero."""
-    sim, ph = sph.build(two_fluid_box({"name": form.name, **form.params.model_dump()}), registry)
-    sph.stir(ph, seed=3)
+    sim, ph = scenes.build(two_fluid_box({"name": form.name, **form.params.model_dump()}), registry)
+    scenes.stir(ph, seed=3)
     st = ph.store
     ma = st["m"][:, None] * st["a"]
     assert np.abs(ma).sum() > 0

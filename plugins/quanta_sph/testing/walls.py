@@ -3,13 +3,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import sph
+from . import scenes
 
 
 def check_fluid_at_rest(wall, registry=None, steps: int = 20) -> None:
     """Fluid at rest between two walls feels no force along the wall and stays at rest."""
     params = wall.params.model_dump()
-    sim, ph = sph.build(sph.channel_scene({"name": wall.name, **params}), registry)
+    sim, ph = scenes.build(scenes.channel_scene({"name": wall.name, **params}), registry)
     st = ph.store
     fl = st["kind"] == 0
     assert np.abs(st["a"][fl, 0]).max() < 1e-15, f"{wall.name}: tangential force on fluid at rest"
@@ -23,7 +23,7 @@ def check_fluid_at_rest(wall, registry=None, steps: int = 20) -> None:
 def check_symmetric_channel(wall, registry=None) -> None:
     """Mirror-symmetric walls give mirror-symmetric normal forces on the fluid."""
     params = wall.params.model_dump()
-    sim, ph = sph.build(sph.channel_scene({"name": wall.name, **params}), registry)
+    sim, ph = scenes.build(scenes.channel_scene({"name": wall.name, **params}), registry)
     st = ph.store
     fl = st["kind"] == 0
     f = st["m"][fl] * st["a"][fl, 1]
