@@ -135,7 +135,7 @@ def bench(name, n, threads, steps):
 @main.command()
 @click.argument("scene", type=click.Path(dir_okay=False))
 @click.option("--factors", default="0.5,1,2,4,8", show_default=True,
-              help="scale the [time_step] safety factors (cfl, viscous, force) by each of these")
+              help="scale every phase's step safety factors ([sph].time_step cfl, viscous, force; [bpm].safety) by each of these")
 @click.option("--sweep", default=None, metavar="KEY=V1,V2,...",
               help="instead of --factors, sweep one scene key over values (e.g. sph.eos.c0=5,10,20)")
 @click.option("--variant", "variants", multiple=True, metavar="LABEL:KEY=VALUE;KEY=VALUE",

@@ -5,9 +5,9 @@ from pathlib import Path
 import pytest
 
 from quanta.registry import Registry
-from quanta.scene.schema import DomainConfig, LimitsConfig, RunConfig, TimeStepConfig
+from quanta.scene.schema import DomainConfig, RunConfig, TimeStepConfig
 from quanta_bpm.config import BPMTable, GroupConfig, PlatenConfig, SolidConfig
-from quanta_sph.config import FluidConfig, SPHTable, WallConfig
+from quanta_sph.config import FluidConfig, SPHLimits, SPHTable, SPHTimeStep, WallConfig
 from quanta_sph.forces import UniformParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -25,8 +25,8 @@ def test_component_has_a_docs_page(entry):
         assert f"`{key}`" in text, f"{page.name} does not document parameter {key!r}"
 
 
-@pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, UniformParams, LimitsConfig,
-                                   SPHTable, FluidConfig, WallConfig, BPMTable, SolidConfig, GroupConfig,
+@pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, UniformParams, SPHTimeStep,
+                                   SPHLimits, SPHTable, FluidConfig, WallConfig, BPMTable, SolidConfig, GroupConfig,
                                    PlatenConfig])
 def test_scene_keys_documented(model):
     text = (DOCS / "scenes.md").read_text()

@@ -52,7 +52,7 @@ def test_bad_expression_in_a_scene_names_the_key():
         Scene.from_dict(data)
     data["fluid"][0]["velocity"] = [0.0, 0.0]
     data["fluid"][0]["density"] = "1000*(1 + 5*x/x)"
-    with pytest.raises(SceneError, match=r"fluid\[0\].density.*outside the \[limits\] density ratios"):
+    with pytest.raises(SceneError, match=r"fluid\[0\].density.*outside the \[sph\]\.limits density ratios"):
         Scene.from_dict(data)
 
 

@@ -47,8 +47,7 @@ def two_layer(dx=5e-3, rho_heavy=1466.0):
         "run": {"end_time": 0.2, "progress": False},
         "domain": {"box": [[0.0, L], [-0.02, H + 0.02]], "periodic": ["x"]},
         "body_force": {"acceleration": [0.0, -9.81]},
-        "time_step": {"cfl": 0.25},
-        "sph": example_sph,
+        "sph": example_sph,   # with its time_step = {cfl = 0.25}
         "fluid": [
             {"name": "light", "rho0": 1000.0, "nu": 1e-6, "fill": {"rectangle": [[0.0, L], [0.08, H]], "spacing": dx},
              "pressure": "1000.0 + 1000.0 * 9.81 * (0.16 - y)"},

@@ -145,11 +145,10 @@ def test_adami_walls_hold_a_hydrostatic_column(write_scene):
     box = [[-0.2, 1.2], [-0.2, 0.7]]
     [body_force]
     acceleration = [0.0, -9.81]
-    [time_step]
-    cfl = 0.1
     [sph]
     kernel = { name = "wendland_c2" }
     h_over_dx = 2.0
+    time_step = { cfl = 0.1 }
     eos = { name = "tait", c0 = 20.0 }
     viscosity = { name = "artificial", alpha = 0.05, beta = 0.0 }
     [[fluid]]

@@ -17,10 +17,10 @@ def test_stability_command_finds_the_limit(tmp_path):
 
 def test_stability_sweep_of_a_key(tmp_path):
     result = CliRunner().invoke(main, [
-        "stability", "examples/shock_tube/scene.toml", "--sweep", "time_step.cfl=0.1,0.2",
+        "stability", "examples/shock_tube/scene.toml", "--sweep", "sph.time_step.cfl=0.1,0.2",
         "--set", "fluid.gas.fill.spacing=0.005", "--set", "run.end_time=0.02"])
     assert result.exit_code == 0, result.output
-    assert "time_step.cfl" in result.output and "largest stable factor 0.2" in result.output
+    assert "sph.time_step.cfl" in result.output and "largest stable factor 0.2" in result.output
 
 
 def test_run_study_records_runs_and_failures(tmp_path):

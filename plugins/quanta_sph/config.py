@@ -111,8 +111,29 @@ class WallConfig(Params):
         return self
 
 
+class SPHTimeStep(Params):
+    """``[sph].time_step``: the safety factors of the SPH phase's adaptive step (the core
+    ``[time_step]`` keeps ``fixed`` and ``max``, which bound every phase)."""
+
+    cfl: float = Field(0.25, gt=0, le=2.0, description="dt <= cfl * h / (c + |v|) (-)")
+    viscous: float = Field(0.125, gt=0, le=2.0, description="dt <= viscous * h^2 / nu (-)")
+    force: float = Field(0.25, gt=0, le=2.0, description="dt <= force * sqrt(h / |a|) (-)")
+
+
+class SPHLimits(Params):
+    """``[sph].limits``: what counts as a blown-up SPH solution (checked after every step,
+    and on the initial state)."""
+
+    min_density_ratio: float = Field(0.5, gt=0, description="rho / rho0 below this stops the run (-)")
+    max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run (-)")
+    max_mach: float = Field(1.0, gt=0, description="|v| / c0 above this stops the run (weakly compressible flow) (-)")
+    # min_density_ratio < max_density_ratio is checked in validate_sph, so that the problem names
+    # sph.limits.min_density_ratio (a model validator could only name sph.limits)
+
+
 class SPHTable(Params):
-    """``[sph]``: one slot table per component, each ``{name = "...", parameters...}``."""
+    """``[sph]``: one slot table per component, each ``{name = "...", parameters...}``,
+    and the phase's step factors and blow-up limits."""
 
     kernel: dict[str, Any] = Field(description='e.g. {name = "cubic_spline"}')
     density: dict[str, Any] = Field(default_factory=lambda: {"name": "continuity"})
@@ -130,6 +151,10 @@ class SPHTable(Params):
     leaving: Literal["stop", "delete"] = Field(
         "stop", description='a fluid particle that leaves the domain box on a non-periodic side: "stop" the run '
         'with a message, or "delete" it (counted per fluid in the history as <fluid>.deleted)')
+    time_step: SPHTimeStep = Field(default_factory=SPHTimeStep,
+                                   description="safety factors of the adaptive step, {cfl, viscous, force}")
+    limits: SPHLimits = Field(default_factory=SPHLimits,
+                              description="blow-up limits, {min_density_ratio, max_density_ratio, max_mach}")
 
 
 SLOTS = ("kernel", "density", "density_diffusion", "eos", "pressure_gradient", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")
@@ -179,6 +204,10 @@ def validate_sph(sub: dict, core, registry, file: str):
     if table is not None:
         components, p = validate_slots(table, SLOTS, "sph", registry, file)
         problems += p
+        lim = table.limits
+        if not lim.min_density_ratio < lim.max_density_ratio:
+            problems.append(Problem(file, "sph.limits.min_density_ratio", lim.min_density_ratio,
+                                    f"must be below sph.limits.max_density_ratio = {lim.max_density_ratio:g}"))
 
     fluids: list[FluidConfig] = []
     raw_fluids, p = list_of_tables(sub.get("fluid", []), "fluid", file)
@@ -367,20 +396,22 @@ def validate_sph(sub: dict, core, registry, file: str):
         except ExpressionError as exc:
             problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key), str(exc)))
             continue
-        if eos is not None and core is not None:
+        lim = table.limits
+        if eos is not None:
             speed = float(np.hypot(v[:, 0], v[:, 1]).max(initial=0.0))
             c0 = eos.c0(f.rho0)
-            if speed >= core.limits.max_mach * c0:
+            if speed >= lim.max_mach * c0:
                 problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity),
-                                        f"max |v| = {speed:g} m/s is not below max_mach * c0 = {core.limits.max_mach * c0:g} m/s; "
-                                        "raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
+                                        f"max |v| = {speed:g} m/s is not below [sph].limits.max_mach * c0 = "
+                                        f"{lim.max_mach * c0:g} m/s; raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
         ratio = rho / f.rho0
-        if not (np.all(np.isfinite(ratio)) and ratio.min() > core.limits.min_density_ratio
-                and ratio.max() < core.limits.max_density_ratio):
+        ordered = lim.min_density_ratio < lim.max_density_ratio  # else reported on sph.limits above
+        if ordered and not (np.all(np.isfinite(ratio)) and ratio.min() > lim.min_density_ratio
+                            and ratio.max() < lim.max_density_ratio):
             problems.append(Problem(file, f"fluid[{i}].{'density' if f.density is not None else 'pressure'}",
                                     f.density if f.density is not None else f.pressure,
                                     f"initial rho / rho0 spans {np.nanmin(ratio):.4g}..{np.nanmax(ratio):.4g}, outside "
-                                    f"the [limits] density ratios {core.limits.min_density_ratio:g}..{core.limits.max_density_ratio:g}"))
+                                    f"the [sph].limits density ratios {lim.min_density_ratio:g}..{lim.max_density_ratio:g}"))
         if eos is not None and eos.needs_energy and not np.all(energy > 0):
             problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key),
                                     "the initial internal energy must be positive everywhere"))

@@ -149,7 +149,7 @@ def ideal_density(p, e, prm):
 class IdealGasParams(Params):
     gamma: float = Field(1.4, gt=1, description="ratio of specific heats (-)")
     e0: float = Field(gt=0, description="reference specific internal energy (J/kg): sets c0 = sqrt(gamma (gamma-1) e0), "
-                                        "the speed scale of the [limits] Mach check")
+                                        "the speed scale of the [sph].limits Mach check")
 
 
 class IdealGas(EOS):

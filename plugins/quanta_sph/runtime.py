@@ -89,8 +89,9 @@ class SPHRuntime(Phase):
         self.bf_prm = self.body_force.prm() if self.body_force is not None else _EMPTY1
         self.periodic = scene.registry.get("boundary", "periodic")(
             scene.registry.get("boundary", "periodic").Params(axes=list(core.domain.periodic))) if any(self.per) else None
-        self.ts = core.time_step
-        self.limits_cfg = core.limits
+        self.ts = core.time_step              # generic bounds: fixed, max
+        self.factors = cfg.table.time_step    # this phase's safety factors: cfl, viscous, force
+        self.limits_cfg = cfg.table.limits
 
         # materials: one per fluid
         fluids = cfg.fluids
@@ -476,12 +477,13 @@ class SPHRuntime(Phase):
         vmax, cmax, amax = self.mod.limits(st["v"], st["a"], st["rho"], st["e"] if self.energy is not None else _EMPTY1,
                                            st["kind"], st["mat"], self.eos_prm)
         h = self.h if self.smoothing is None else float(st["h"][st["kind"] == 0].min())
-        dt = ts.cfl * h / (cmax + vmax)
+        f = self.factors
+        dt = f.cfl * h / (cmax + vmax)
         numax = float(self.nu.max())
         if numax > 0:
-            dt = min(dt, ts.viscous * h * h / numax)
+            dt = min(dt, f.viscous * h * h / numax)
         if amax > 0:
-            dt = min(dt, ts.force * math.sqrt(h / amax))
+            dt = min(dt, f.force * math.sqrt(h / amax))
         if ts.max is not None:
             dt = min(dt, ts.max)
         return dt
@@ -509,16 +511,16 @@ class SPHRuntime(Phase):
             I.NONFINITE_V: f"velocity v = ({v[0]:.4g}, {v[1]:.4g}) m/s is not finite",
             I.NONFINITE_RHO: f"density rho = {rho} is not finite",
             I.RHO_LOW: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, below "
-                       f"[limits].min_density_ratio = {lim.min_density_ratio:g}",
+                       f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g}",
             I.RHO_HIGH: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, above "
-                        f"[limits].max_density_ratio = {lim.max_density_ratio:g}",
-            I.TOO_FAST: f"speed |v| = {math.hypot(*v):.4g} m/s exceeds [limits].max_mach = {lim.max_mach:g} "
+                        f"[sph].limits.max_density_ratio = {lim.max_density_ratio:g}",
+            I.TOO_FAST: f"speed |v| = {math.hypot(*v):.4g} m/s exceeds [sph].limits.max_mach = {lim.max_mach:g} "
                         f"times c0 = {self.c0[mat]:.4g} m/s",
             I.LEFT_DOMAIN: f"position x = ({x[0]:.4g}, {x[1]:.4g}) m left the domain box on a non-periodic side",
         }[code]
         return (f"numerical blow-up at step {step}, t = {time:.6g} s: particle set {set_name!r}, particle id {pid}: "
-                f"{what}. Usual causes: a time step above the stable limit ([time_step]), a sound speed too low "
-                "for the flow, or particles escaping through a wall.")
+                f"{what}. Usual causes: a time step above the stable limit ([sph].time_step, [time_step].fixed), "
+                "a sound speed too low for the flow, or particles escaping through a wall.")
 
     # -- state ------------------------------------------------------------------------
     def snapshot(self):

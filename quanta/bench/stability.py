@@ -1,12 +1,13 @@
 """Stress-testing numerical stability: ``quanta stability SCENE``.
 
-Runs a scene with the time-step safety factors ([time_step] cfl, viscous, force) scaled by
-each of ``factors`` (or any scene key swept over values), for each variant (a set of
-``--set`` overrides, e.g. another component), and reports per run: steps, wall time, whether
-it stayed stable (and, if not, the blow-up message: step, quantity, particle), and the
-errors of an example's compare script. Per variant it names the largest factor that stayed
-stable, and the largest that also stayed accurate (every error within ``tolerance`` times
-the error at the smallest factor).
+Runs a scene with the time-step safety factors of its phases scaled by each of ``factors``
+(each phase names its own through its component's ``step_factors(config)``: SPH
+``[sph].time_step`` cfl, viscous, force; BPM ``[bpm].safety``), or any scene key swept over
+values, for each variant (a set of ``--set`` overrides, e.g. another component), and reports
+per run: steps, wall time, whether it stayed stable (and, if not, the blow-up message: step,
+quantity, particle), and the errors of an example's compare script. Per variant it names the
+largest factor that stayed stable, and the largest that also stayed accurate (every error
+within ``tolerance`` times the error at the smallest factor).
 """
 from __future__ import annotations
 
@@ -49,6 +50,16 @@ def _numeric(errors: dict) -> dict:
             if isinstance(v, (int, float)) and k not in ("t", "re") and math.isfinite(float(v))}
 
 
+def step_factors(scene) -> dict[str, float]:
+    """The step safety factors of every phase of a loaded scene: dotted key -> value."""
+    out: dict[str, float] = {}
+    for name, config in scene.phases.items():
+        declare = getattr(scene.registry.get("phase", name), "step_factors", None)
+        if declare is not None:
+            out.update(declare(config))
+    return out
+
+
 def run_trials(scene, values, variants=None, sweep_key=None, compare=None, overrides=()):
     """Run every (variant, value); yields a :class:`Trial` per run."""
     from ..scene import load_scene
@@ -58,11 +69,15 @@ def run_trials(scene, values, variants=None, sweep_key=None, compare=None, overr
     module = load_compare(compare)
     with tempfile.TemporaryDirectory() as tmp:
         for label, extra in variants.items():
-            ts = load_scene(scene, overrides=list(overrides) + list(extra)).core.time_step
+            factors = {}
+            if sweep_key is None:
+                factors = step_factors(load_scene(scene, overrides=list(overrides) + list(extra)))
+                if not factors:
+                    raise QuantaError(f"{scene}: no phase of this scene declares step safety factors to scale; "
+                                      "sweep a key instead (--sweep KEY=V1,V2,...)")
             for k, value in enumerate(values):
                 if sweep_key is None:
-                    sets = [f"time_step.cfl={ts.cfl * value}", f"time_step.viscous={ts.viscous * value}",
-                            f"time_step.force={ts.force * value}"]
+                    sets = [f"{key}={base * value}" for key, base in factors.items()]
                 else:
                     sets = [f"{sweep_key}={value}"]
                 case = Case(label, list(overrides) + list(extra) + sets)

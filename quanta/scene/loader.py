@@ -28,7 +28,7 @@ class Scene:
         source: the file it came from (or ``"<python>"``); used in every message.
         text: the scene text as given (TOML), recorded in the output for provenance.
         raw: the data after overrides (plain dicts and lists).
-        core: the validated core tables (run, domain, time_step, limits).
+        core: the validated core tables (run, domain, time_step).
         slots: core slot tables (``body_force``) -> the component instance, or None.
         phases: phase name -> that phase plugin's validated configuration.
         couplings: the ``[[coupling]]`` entries: :class:`quanta.coupling.CouplingConfig`.
@@ -88,18 +88,23 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
     phase_entries = registry.entries("phase")
     owned = {key: e.component for e in phase_entries for key in e.component.keys}
     accepted = sorted(set(CORE_KEYS) | set(owned) | {"coupling"})
-    for key in data:
+    moved: dict[str, tuple[str, str]] = {}
+    for e in phase_entries:
+        moved.update(getattr(e.component, "moved_keys", None) or {})
+    current, moved_problems = strip_moved_keys(data, moved, file)  # what is validated
+    problems += moved_problems
+    for key in current:  # a moved table is reported above
         if key not in accepted:
             close = difflib.get_close_matches(key, accepted, n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            problems.append(Problem(file, key, data[key], f"unknown table; accepted: {', '.join(accepted)}{hint}"))
+            problems.append(Problem(file, key, current[key], f"unknown table; accepted: {', '.join(accepted)}{hint}"))
 
-    core_raw = {k: data[k] for k in CoreConfig.model_fields if k in data}
+    core_raw = {k: current[k] for k in CoreConfig.model_fields if k in current}
     core, core_problems = validate_model(core_raw, CoreConfig, "", file)
     problems += core_problems
     slots: dict[str, Any] = {}
     for key, (role, default) in SLOT_KEYS.items():
-        raw = data.get(key)
+        raw = current.get(key)
         if raw is None:
             slots[key] = None
             continue
@@ -110,13 +115,13 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
 
     from ..coupling import validate_couplings
 
-    couplings, coupling_problems = validate_couplings(data.get("coupling"), registry, file)
+    couplings, coupling_problems = validate_couplings(current.get("coupling"), registry, file)
     problems += coupling_problems
 
     phases: dict[str, Any] = {}
     for entry in phase_entries:
         phase_cls = entry.component
-        sub = {k: data[k] for k in phase_cls.keys if k in data}
+        sub = {k: current[k] for k in phase_cls.keys if k in current}
         if not sub:
             continue
         config, phase_problems = phase_cls.validate_scene(sub, core, registry, file)
@@ -128,6 +133,37 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
     if problems:
         raise SceneError(problems)
     return Scene(file, text, data, core, slots, phases, registry, overrides, couplings)
+
+
+def _show_key(dotted: str) -> str:
+    """``sph.limits.max_mach`` -> ``[sph].limits.max_mach``; a top-level table -> ``[limits]``."""
+    table, _, rest = dotted.partition(".")
+    return f"[{table}]" + (f".{rest}" if rest else "")
+
+
+def strip_moved_keys(data: dict, moved: dict[str, tuple[str, str]], file: str) -> tuple[dict, list[Problem]]:
+    """Keys that used to be read somewhere else: a phase plugin declares them (its component's
+    ``moved_keys``: old dotted key -> (new dotted key, what it is)).  Returns a copy of ``data``
+    without them and a problem per old key found, saying where it moved, so that an old scene
+    never loses a setting silently."""
+    out = copy.deepcopy(data)
+    problems: list[Problem] = []
+    for old, (new, what) in moved.items():
+        parts = old.split(".")
+        node = out
+        for part in parts[:-1]:
+            node = node.get(part) if isinstance(node, dict) else None
+        if not isinstance(node, dict) or parts[-1] not in node:
+            continue
+        value = node.pop(parts[-1])
+        if isinstance(value, dict) and value:  # a moved table: one problem per key it holds
+            for key, item in value.items():
+                problems.append(Problem(file, f"{old}.{key}", item,
+                                        f"`{old}.{key}` moved to `{_show_key(new)}.{key}` ({what})"))
+        else:
+            shown = _show_key(old) if len(parts) == 1 else old
+            problems.append(Problem(file, old, value, f"`{shown}` moved to `{_show_key(new)}` ({what})"))
+    return out, problems
 
 
 def _parse_value(text: str):

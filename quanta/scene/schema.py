@@ -1,7 +1,8 @@
-"""The core part of a scene: run control, domain, time step, limits (and the body-force slot).
+"""The core part of a scene: run control, domain, the generic time-step bounds (and the body-force slot).
 
 Physics-specific tables (``[sph]``, ``[[fluid]]``, ``[[wall]]``, ...) belong to the
-phase plugins that declare them.  Every number is in SI units.
+phase plugins that declare them, and so do a phase's step safety factors and blow-up
+limits (in that phase's own table).  Every number is in SI units.
 """
 from __future__ import annotations
 
@@ -62,28 +63,20 @@ class DomainConfig(Params):
 
 
 class TimeStepConfig(Params):
-    """``[time_step]``: adaptive step limits (safety factors) or a fixed step."""
+    """``[time_step]``: bounds on the step that apply to every phase.
 
-    cfl: float = Field(0.25, gt=0, le=2.0, description="dt <= cfl * h / (c + |v|)")
-    viscous: float = Field(0.125, gt=0, le=2.0, description="dt <= viscous * h^2 / nu")
-    force: float = Field(0.25, gt=0, le=2.0, description="dt <= force * sqrt(h / |a|)")
-    fixed: float | None = Field(None, gt=0, description="use this fixed step (s) instead of the adaptive limits")
-    max: float | None = Field(None, gt=0, description="upper bound on the adaptive step (s)")
+    Each phase computes its own stable step from its own safety factors (in its own table);
+    these two keys replace or cap all of them.
+    """
 
-
-class LimitsConfig(Params):
-    """``[limits]``: what counts as a blown-up solution (checked every step)."""
-
-    min_density_ratio: float = Field(0.5, gt=0, description="rho / rho0 below this stops the run")
-    max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run")
-    max_mach: float = Field(1.0, gt=0, description="|v| / c0 above this stops the run (weakly compressible flow)")
+    fixed: float | None = Field(None, gt=0, description="use this fixed step (s) in every phase instead of the adaptive one")
+    max: float | None = Field(None, gt=0, description="upper bound on every phase's adaptive step (s)")
 
 
 class CoreConfig(Params):
     run: RunConfig
     domain: DomainConfig
     time_step: TimeStepConfig = Field(default_factory=TimeStepConfig)
-    limits: LimitsConfig = Field(default_factory=LimitsConfig)
 
 
 #: core tables that are slot tables: key -> (role, default component name)
