@@ -177,6 +177,20 @@ class ParticleStore:
         self._removed = None
         self._reslice()
 
+    def spare(self, name: str) -> np.ndarray:
+        """The active rows of a second buffer of ``name``, to compute a new value into while the field
+        is still read; :meth:`swap` then makes it the field (its content before is undefined)."""
+        src = self._full[name]
+        buf = self._spare.get(name)
+        if buf is None or buf.shape != src.shape:
+            buf = self._spare[name] = np.zeros_like(src)
+        return buf[: self.n]
+
+    def swap(self, name: str) -> None:
+        """Make the :meth:`spare` buffer of ``name`` the field (and the field the spare)."""
+        self._full[name], self._spare[name] = self._spare[name], self._full[name]
+        self.arrays[name] = self._full[name][: self.n]
+
     def set_mask(self, index: int) -> np.ndarray:
         return self.arrays["set"] == index
 

@@ -133,3 +133,20 @@ def test_particles_added_during_a_run_get_new_ids_and_are_stepped(tmp_path):
     rows = np.isin(last["id"], added)
     assert rows.sum() == 10 and np.allclose(last["v"][rows, 0], 1.0, atol=0.2)
     assert (last["x"][rows, 0] > 0.0015 + 0.5 * 1.0 * 0.002).all()  # they moved with the flow
+
+
+def test_a_field_computed_into_its_spare_buffer_survives_reordering_and_growth():
+    """What a phase computes into ``spare(name)`` and ``swap``s in is the field from then on, through
+    permutes and growth (a summation density or the heat term's velocity divergence)."""
+    s = ParticleStore(4, capacity=4)
+    s.add_field(FieldSpec("id", (), np.int64))
+    s.add_field(FieldSpec("rho", (), np.float64), value=1.0)
+    s.assign_ids()
+    out = s.spare("rho")
+    out[:] = [10.0, 11.0, 12.0, 13.0]
+    s.swap("rho")
+    s.permute(np.array([3, 2, 1, 0]), ["id", "rho"])
+    assert s["rho"].tolist() == [13.0, 12.0, 11.0, 10.0] and s["id"].tolist() == [3, 2, 1, 0]
+    s.add(3, rho=5.0)
+    s.permute(np.arange(7)[::-1], ["id", "rho"])
+    assert s["rho"].tolist() == [5.0, 5.0, 5.0, 10.0, 11.0, 12.0, 13.0]

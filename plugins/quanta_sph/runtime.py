@@ -149,7 +149,6 @@ class SPHRuntime(Phase):
             st.add_field(FIELDS["h"], value=self.h)
         if self.heat is not None:
             st.add_field(FIELDS["divv"])
-            self._divv_out = np.zeros(n)
         if self.needs_geometry:
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
@@ -214,7 +213,6 @@ class SPHRuntime(Phase):
         self._version = 0       # changes whenever rows move (reorder, add, remove): views re-find their rows
         self._row_of = None
         self._row_version = -1
-        self._rho_spare = None
         self._wall_mass_set = False
         self._step = 0
         self._time = 0.0
@@ -256,11 +254,11 @@ class SPHRuntime(Phase):
     def _density_sum(self, dt=0.0, shepard=False):
         st = self.store
         g = self.grid
-        out = self._rho_spare if self._rho_spare is not None and len(self._rho_spare) == st.n else np.empty(st.n)
+        out = st.spare("rho")
         self.mod.density_sum(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
                              self.rc * self.rc, self.h, self._hh(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
                              shepard, out)
-        self._rho_spare, st.arrays["rho"] = st.arrays["rho"], out
+        st.swap("rho")
 
     def _density_rate(self, dt=0.0):
         """d(rho)/dt from the positions just drifted and the half-step velocities, then rho += dt drho."""
@@ -314,8 +312,11 @@ class SPHRuntime(Phase):
     def _rates(self, dt=0.0):
         st = self.store
         g = self.grid
-        if self.heat is not None and self._divv_out.shape[0] != st.n:
-            self._divv_out = np.zeros(st.n)
+        divv_out = _EMPTY1
+        if self.heat is not None:  # the divergence of this evaluation, read at the next one (walls: 0)
+            divv_out = st.spare("divv")
+            if self.wall_models:
+                divv_out[st["kind"] != 0] = 0.0
         wn = st["wall_normal"] if self.needs_geometry else _EMPTY2
         wd = st["wall_depth"] if self.needs_geometry else _EMPTY1
         self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
@@ -327,10 +328,10 @@ class SPHRuntime(Phase):
                        st["v_wall"] if self.extrapolating else _EMPTY2, st["a"],
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
-                       self._divv_out if self.heat is not None else _EMPTY1,
+                       divv_out,
                        st["dr_shift"] if self.shifting is not None else _EMPTY2)
-        if self.heat is not None:  # the divergence just computed is read at the next evaluation
-            st.arrays["divv"], self._divv_out = self._divv_out, st.arrays["divv"]
+        if self.heat is not None:
+            st.swap("divv")
 
     def _correct(self, dt):
         st = self.store
@@ -527,8 +528,7 @@ class SPHRuntime(Phase):
         """Every field of every active particle, the count and next id, the smoothing grid, the filter and
         deletion counters: a restore continues bit for bit."""
         return {"store": self.store.snapshot(), "rc": self.rc, "filter_count": self._filter_count,
-                "wall_mass_set": self._wall_mass_set, "deleted": self.deleted.copy(),
-                "divv_out": None if self.heat is None else self._divv_out.copy()}
+                "wall_mass_set": self._wall_mass_set, "deleted": self.deleted.copy()}
 
     def restore(self, snap) -> None:
         self.store.restore(snap["store"])
@@ -538,8 +538,6 @@ class SPHRuntime(Phase):
         self._filter_count = snap["filter_count"]
         self._wall_mass_set = snap["wall_mass_set"]
         self.deleted[...] = snap["deleted"]
-        if snap["divv_out"] is not None:
-            self._divv_out = snap["divv_out"].copy()
         self._version += 1  # the cells are rebuilt at the next step's neighbour stage, before any pair loop
 
     # -- particles that come and go ------------------------------------------------------
