@@ -161,14 +161,23 @@ class ParticleStore:
         (their rows are left as they were).  ``order`` may be shorter than the active count: the rows
         it leaves out are removed (the active count becomes ``len(order)``)."""
         m = int(order.shape[0])
-        for name in names:
-            src = self._full[name]
-            buf = self._spare.get(name)
+        n = self.n
+        full, spare, arrays = self._full, self._spare, self.arrays
+        for name in names:  # runs every step: no slicing where the buffer has exactly the active rows
+            src = full[name]
+            buf = spare.get(name)
             if buf is None or buf.shape != src.shape:
                 buf = np.empty_like(src)
-            take_rows(src[: self.n], order, buf[:m])
-            self._full[name] = buf
-            self._spare[name] = src
+            if src.shape[0] == n == m:
+                take_rows(src, order, buf)
+                arrays[name] = buf
+            else:
+                take_rows(src[:n], order, buf[:m])
+                arrays[name] = buf[:m]
+            full[name] = buf
+            spare[name] = src
+        if m == n and self._removed is None:
+            return
         if m != self.n:
             self.n = m
             self._removed = None
