@@ -142,6 +142,8 @@ def build_couplings(scene, phases):
         for ph in touched:
             ph.clear_coupling()
 
+    clear(0.0)  # the phases allocate their accumulators now, so that their stages (and the plan) include them
+
     stages = [Stage("coupling", "coupling", "clear", [], "zero the coupling forces of "
                     + ", ".join(ph.name for ph in touched), clear)]
     stages += [c.stage() for c in couplings]

@@ -96,7 +96,8 @@ class Phase(abc.ABC):
     #: the phase's name, as in the plan and in messages ("sph", "bpm")
     name: str = ""
     #: True when the phase can run several of its own steps inside one step of the loop
-    #: (:meth:`advance`); the loop then sub-cycles it where its step is much smaller
+    #: (:meth:`advance`); the loop then sub-cycles it where its step is much smaller.  Such a phase
+    #: also has a settable ``time`` (s) and an integer ``substeps`` the loop sets before each step
     subcycles: bool = False
 
     # -- set-up and stepping ---------------------------------------------------------

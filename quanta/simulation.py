@@ -170,8 +170,10 @@ class Simulation:
                 lines.append(f"{ph.name}: sub-cycles N = ceil(dt / dt_{ph.name}) equal sub-steps inside the step where its "
                              f"own stable step dt_{ph.name} is more than {SUBCYCLE_RATIO:g} times smaller (coupling forces "
                              "held over the sub-steps); else the step is min(dt, dt_" + ph.name + ")")
-            else:
+            elif self.leaders:
                 lines.append(f"{ph.name}: no sub-cycling ([run].subcycling = \"off\"): the step is the smallest of all phases'")
+            else:
+                lines.append(f"{ph.name}: its own stable step")
         return lines
 
     def describe_steps(self) -> list[str]:
