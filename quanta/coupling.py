@@ -41,6 +41,12 @@ class CouplingLaw(Component):
 
     role = "coupling"
     kinds: ClassVar[tuple[str, str]] = ("fluid", "solid")
+    #: what the law promises about energy, checked by the conformance suite:
+    #: ``"dissipative"``: the total power of its forces and torques at the velocities they were computed
+    #: from is never positive (sum f_a . v_a + sum (f_b . v_b + t_b omega_b) <= 0);
+    #: ``"conservative"``: it has ``potential(a, b)`` (J per m of thickness) and its forces are minus
+    #: its gradient; ``"none"``: no promise (say why in the docs)
+    energy: ClassVar[str] = "none"
 
     def cutoff(self, radius_a: np.ndarray, radius_b: np.ndarray) -> np.ndarray:
         """Centre distance (m) beyond which a pair (radius of a, radius of b; broadcast) feels nothing."""

@@ -1,7 +1,7 @@
 """The public conformance suites, run over every registered component of their roles.
 
 Each plugin ships the suites of the roles it defines through the ``quanta_conformance``
-hook; ``Registry.conformance_suites()`` merges them (the core's ``coupling`` and ``phase`` included).
+hook; ``Registry.conformance_suites()`` merges them (the core's ``phase`` included).
 """
 import subprocess
 import sys
@@ -119,16 +119,17 @@ def test_a_suite_without_check_all_is_an_error():
 
 
 def test_the_core_gives_the_suites_of_its_own_roles():
-    from quanta.testing import coupling, phase
+    import quanta_coupling.testing
+    from quanta.testing import phase
 
-    assert Registry(entry_points=False).conformance_suites() == {"coupling": coupling, "phase": phase}
-    assert SUITES["phase"] is phase and SUITES["coupling"] is coupling
+    assert Registry(entry_points=False).conformance_suites() == {"phase": phase}
+    assert SUITES["phase"] is phase and SUITES["coupling"] is quanta_coupling.testing
 
 
 def test_the_core_kit_imports_no_physics_plugin():
     code = ("import sys, quanta.testing, quanta.testing.phase, quanta.testing.plugin\n"
             "from quanta.registry import Registry\n"
-            "assert list(Registry(entry_points=False).conformance_suites()) == ['coupling', 'phase']\n"
+            "assert list(Registry(entry_points=False).conformance_suites()) == ['phase']\n"
             "leaked = sorted(m for m in sys.modules if m.split('.')[0] in ('quanta_sph', 'quanta_bpm'))\n"
             "assert not leaked, leaked\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -13,9 +13,11 @@ merges them.  A plugin author runs the suite of a role on their component (see
 
 This package holds only what the core itself defines, and imports no physics plugin:
 
-* the suites of the core's own roles (:data:`CORE_ROLES`: ``coupling``, ``phase``), contributed
+* the suites of the core's own roles (:data:`CORE_ROLES`: ``phase``), contributed
   through the same hook by the core plugin :mod:`quanta.testing.plugin`, which every
   :class:`~quanta.registry.Registry` registers;
+* the generic checks of coupling laws (:mod:`quanta.testing.coupling`), which the ``coupling``
+  role's suite in ``quanta_coupling.testing`` runs beside a closed SPH-BPM box;
 * generic helpers: :class:`Suite` (a suite made of one check function),
   :func:`check_examples` (a component class over each of its example parameter sets)
   and :func:`roles_without_suite`.
@@ -27,7 +29,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 #: the roles the core itself defines; each is a module ``quanta.testing.<role>`` with ``check_all``
-CORE_ROLES: tuple[str, ...] = ("coupling", "phase")
+CORE_ROLES: tuple[str, ...] = ("phase",)
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,12 @@ thickness) and call the law directly, so they need no phase plugin:
   torque (x_i - X_j) x (-f) on a rotating partner j): total linear and angular momentum
   exchanged is zero;
 * nothing beyond :meth:`~quanta.coupling.CouplingLaw.cutoff`;
-* the same forces after translating both sets, and the rotated forces after rotating them.
+* the same forces after translating both sets, and the rotated forces after rotating them;
+* the law's energy promise (``law.energy``): ``"dissipative"`` laws never have positive power,
+  ``"conservative"`` ones are minus the gradient of their ``potential``.
+
+The ``coupling`` role's registered suite (``quanta_coupling.testing``) runs these and, for a law
+between a fluid and a solid, a closed box with SPH and BPM.
 """
 from __future__ import annotations
 
@@ -87,7 +92,33 @@ def check_invariance(law, seed: int = 2) -> None:
         assert np.abs(want - got).max() <= 1e-9 * scale, f"{law.name}: forces do not rotate with the sets"
 
 
+def check_energy(law, seed: int = 3) -> None:
+    """The law's stated energy promise (:attr:`quanta.coupling.CouplingLaw.energy`)."""
+    promise = getattr(law, "energy", "none")
+    assert promise in ("dissipative", "conservative", "none"), f"{law.name}: unknown energy promise {promise!r}"
+    a, b = sample_sets(law, seed)
+    fa, ta, fb, tb = _call(law, a, b)
+    if promise == "dissipative":
+        power = np.einsum("ij,ij->", fa, a.v) + ta @ a.omega + np.einsum("ij,ij->", fb, b.v) + tb @ b.omega
+        scale = (np.abs(fa) * np.abs(a.v)).sum() + (np.abs(fb) * np.abs(b.v)).sum() + np.abs(tb * b.omega).sum()
+        assert scale > 0, f"{law.name}: no force on the sample sets (the check cannot judge it)"
+        assert power <= 1e-12 * scale, f"{law.name}: a dissipative law whose forces have positive power {power:.3g} W/m"
+    elif promise == "conservative":
+        e0 = law.potential(a, b)
+        rng = np.random.default_rng(seed)
+        eps = 1e-9
+        for i in rng.choice(a.n, size=min(20, a.n), replace=False):
+            for k in range(2):
+                x = a.x.copy()
+                x[i, k] += eps
+                moved = SetData(a.ids, x, a.v, a.m, a.radius, a.theta, a.omega, a.rho)
+                de = (law.potential(moved, b) - e0) / eps
+                assert abs(de + fa[i, k]) <= 1e-4 * (abs(fa[i, k]) + np.abs(fa).max() * 1e-3 + 1e-300), \
+                    f"{law.name}: force {fa[i, k]:.6g} is not minus the potential's gradient {de:.6g}"
+
+
 def check_all(law, registry=None) -> None:
     check_action_reaction(law)
     check_cutoff(law)
     check_invariance(law)
+    check_energy(law)

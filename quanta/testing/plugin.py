@@ -1,7 +1,7 @@
 """The core's own plugin: the conformance suites of the roles the core defines.
 
 Every :class:`quanta.registry.Registry` registers it (as ``quanta-core``), so the
-``coupling`` and ``phase`` suites come through the same
+``phase`` suite comes through the same
 :func:`~quanta.hookspecs.quanta_conformance` hook as the physics plugins' suites, whether or not entry points are loaded.
 """
 from __future__ import annotations
