@@ -51,6 +51,8 @@ def run(scene, output, overrides, progress, threads):
     sc = load_scene(scene, overrides=overrides)
     output = output or Path(scene).with_suffix(".h5").name
     sim = Simulation(sc)
+    for note in sim.notes:
+        click.echo(note)
     try:
         result = sim.run(output=output, progress=progress)
     except QuantaError as exc:

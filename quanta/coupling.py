@@ -47,6 +47,9 @@ class CouplingLaw(Component):
     #: ``"conservative"``: it has ``potential(a, b)`` (J per m of thickness) and its forces are minus
     #: its gradient; ``"none"``: no promise (say why in the docs)
     energy: ClassVar[str] = "none"
+    #: remove, at set-up, particles of the first set whose centres lie inside a disc of the second
+    #: (a fluid particle inside a solid at the start is not a state any law can start from)
+    clears_overlap: ClassVar[bool] = True
 
     def cutoff(self, radius_a: np.ndarray, radius_b: np.ndarray) -> np.ndarray:
         """Centre distance (m) beyond which a pair (radius of a, radius of b; broadcast) feels nothing."""
@@ -115,8 +118,9 @@ class CouplingStage:
 def build_couplings(scene, phases):
     """Coupling stages for ``scene.couplings``, plus the stage that clears the accumulators first.
 
-    Returns ``(stages, coupling objects, skipped)``; a set name that no phase has, or a set of the
-    wrong kind, is a :class:`~quanta.errors.SceneError` naming the key and what is accepted."""
+    Returns ``(stages, coupling objects, skipped, notes)``; particles of the first set inside a disc of
+    the second are removed first (laws with ``clears_overlap``), each removal a note.  A set name that no
+    phase has, or a set of the wrong kind, is a :class:`~quanta.errors.SceneError` naming the key and what is accepted."""
     views = {}
     for ph in phases:
         for name, view in ph.views().items():
@@ -136,8 +140,12 @@ def build_couplings(scene, phases):
             couplings.append(CouplingStage(cfg, *chosen))
     if problems:
         raise SceneError(problems)
+    notes = []
+    for c in couplings:
+        if c.law.clears_overlap:
+            notes += _clear_overlap(c)
     if not couplings:
-        return [], [], [Skipped("coupling", "coupling", "no [[coupling]] in the scene")] if len(phases) > 1 else []
+        return [], [], ([Skipped("coupling", "coupling", "no [[coupling]] in the scene")] if len(phases) > 1 else []), notes
     touched = []
     for c in couplings:
         for ph in (c.a.phase, c.b.phase):
@@ -153,4 +161,20 @@ def build_couplings(scene, phases):
     stages = [Stage("coupling", "coupling", "clear", [], "zero the coupling forces of "
                     + ", ".join(ph.name for ph in touched), clear)]
     stages += [c.stage() for c in couplings]
-    return stages, couplings, []
+    return stages, couplings, [], notes
+
+
+def _clear_overlap(c: CouplingStage) -> list[str]:
+    """Remove the particles of ``c.a`` whose centres lie inside a disc of ``c.b``; a note saying how many."""
+    from scipy.spatial import cKDTree
+
+    a, b = c.a.data(), c.b.data()
+    if a.n == 0 or b.n == 0:
+        return []
+    near = cKDTree(a.x).query_ball_point(b.x, b.radius)
+    inside = np.unique(np.fromiter((k for rows in near for k in rows), np.int64))  # |x_a - X_b| <= R_b
+    if inside.size == 0:
+        return []
+    c.a.remove(a.ids[inside])
+    return [f"{c.config.key} ({c.law.name}): removed {inside.size} particles of {c.a.name!r} whose centres lay inside "
+            f"discs of {c.b.name!r} at t = 0"]

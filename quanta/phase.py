@@ -82,6 +82,10 @@ class ParticleView:
         self.phase.view_add_force(self.name, np.asarray(ids, np.int64), np.asarray(force, np.float64),
                                   None if torque is None else np.asarray(torque, np.float64))
 
+    def remove(self, ids: np.ndarray) -> None:
+        """Remove the particles with these ids (at set-up: fluid particles found inside a solid)."""
+        self.phase.view_remove(self.name, np.asarray(ids, np.int64))
+
     def force(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(ids, forces (n, 2) N/m, torques (n,) N m/m) accumulated since the last clear."""
         return self.phase.view_force(self.name)
@@ -130,6 +134,10 @@ class Phase(abc.ABC):
         """A message once the phase is done (e.g. a static problem at rest), else None."""
         return None
 
+    def notes(self) -> list[str]:
+        """What the set-up did that a user should know (genesis, bonds installed, particles removed)."""
+        return []
+
     def components_used(self) -> list[tuple[str, str]]:
         """(role, name) of every component this phase runs, for provenance."""
         return [("phase", self.name)]
@@ -174,6 +182,9 @@ class Phase(abc.ABC):
 
     def view_force(self, set_name: str):
         raise NotImplementedError
+
+    def view_remove(self, set_name: str, ids) -> None:
+        raise NotImplementedError(f"phase {self.name!r} cannot remove particles")
 
     def clear_coupling(self) -> None:
         """Zero the coupling forces accumulated through the views (a new evaluation starts)."""

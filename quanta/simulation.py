@@ -71,7 +71,9 @@ class Simulation:
         for name, config in scene.phases.items():
             phase_cls = reg.get("phase", name)
             self.phases.append(phase_cls.build(scene, config))
-        coupling_stages, self.couplings, coupling_skipped = build_couplings(scene, self.phases)
+        coupling_stages, self.couplings, coupling_skipped, coupling_notes = build_couplings(scene, self.phases)
+        #: what the set-up did that a user should know (printed by ``quanta run``, recorded in the run file)
+        self.notes = [note for ph in self.phases for note in ph.notes()] + coupling_notes
         self._coupling = [s.run for s in coupling_stages]
         self.plan = Plan.merge(self.phases, coupling_stages, coupling_skipped)
         self.leaders = [ph for ph in self.phases if not ph.subcycles]
@@ -246,6 +248,9 @@ class Simulation:
         clock = AnyOf(trigger, *[t for t, _ in observers])
         writer = RunWriter(output, self.layout(), self.provenance(), topologies=self.topologies(),
                            history=list(self.history()) if history.triggers else ()) if output else None
+        if writer:
+            for note in self.notes:
+                writer.event(f"set-up: {note}")
         bar = _Progress(end, enabled=progress)
         wall0 = _time.perf_counter()
         status, message = "completed", ""

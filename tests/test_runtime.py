@@ -163,3 +163,18 @@ def test_gravity_acts_on_solids_too():
     data["body_force"] = {"name": "swirl_test", "amplitude": 1.0}
     with pytest.raises(SceneError, match=r"body_force.name = 'swirl_test'.*only a uniform body force"):
         Simulation(Scene.from_dict(data, registry=REG))
+
+
+def test_fluid_particles_inside_discs_at_the_start_are_removed_and_reported(tmp_path):
+    import quanta
+
+    sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
+    assert "coupling[0] (spring): removed 16 particles of 'water' whose centres lay inside discs of 'puck' at t = 0" \
+        in sim.notes
+    w, puck = sim.phase("sph").views()["water"].data(), sim.phase("bpm").views()["puck"].data()
+    d = np.hypot(*(w.x[:, None, :] - puck.x[None, :, :]).transpose(2, 0, 1))
+    assert w.n == 400 - 16 and (d > puck.radius[None, :]).all()
+    assert w.ids.max() == 399  # ids are kept, not renumbered
+    out = tmp_path / "c.h5"
+    sim.run(output=out, max_steps=2)
+    assert any("removed 16 particles" in e for e in quanta.load(out).events)

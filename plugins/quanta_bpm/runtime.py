@@ -318,6 +318,9 @@ class BPMRuntime(Phase):
         self.substeps = snap["substeps"]
         self._x_step = None if snap["x_step"] is None else tuple(np.copy(v) for v in snap["x_step"])
 
+    def notes(self):
+        return list(self.logs)
+
     # -- views (coupling) ----------------------------------------------------------------
     def views(self):
         return {s.name: ParticleView(self, s.name, "solid", rotates=True) for s in self.store.sets}

@@ -609,6 +609,12 @@ class SPHRuntime(Phase):
             self.clear_coupling()
         np.add.at(self.store["f_couple"], self.rows_of(ids), force)  # torques: SPH particles do not rotate
 
+    def view_remove(self, set_name, ids):
+        st = self.store
+        st.remove(self.rows_of(ids))
+        st.compact()
+        self._version += 1
+
     def view_force(self, set_name):
         st = self.store
         rows = self._set_rows(set_name)
