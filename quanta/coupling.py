@@ -7,7 +7,7 @@ A scene couples two named particle sets (of the same phase or of two phases) wit
     between = ["water", "rock"]    # particle sets: the law's first and second kind, in order
     # ... the law's own parameters
 
-Each step, after both phases have been integrated to the same time, the core's coupling
+At the start of each step, when both phases are at the same time, the core's coupling
 stage reads both sets through their :class:`~quanta.phase.ParticleView` (stable ids,
 per metre of thickness), asks the law for the force on every particle of both, and adds
 them to the views' accumulators.  Each phase holds these forces over the next step (a
@@ -57,7 +57,8 @@ class CouplingLaw(Component):
 
     def forces(self, a: SetData, b: SetData, dt: float):
         """Forces and torques on every particle of ``a`` and ``b``: ``(fa (na, 2), ta (na,), fb (nb, 2),
-        tb (nb,))``, per metre of thickness (N/m, N m/m).  ``dt`` is the step they will be held over."""
+        tb (nb,))``, per metre of thickness (N/m, N m/m).  ``dt`` is the step they will be held over
+        (the loop's step that starts now)."""
         raise NotImplementedError
 
 
@@ -100,6 +101,10 @@ class CouplingStage:
         self.law = config.law
         self.a, self.b = view_a, view_b
         self.last = None  # (ids_a, fa, ta, ids_b, fb, tb) of the last evaluation, for tests and history
+        #: time integrals of the total force (N s/m) and torque (N m s/m) on each set since t = 0: the forces
+        #: are held over the step they were computed for, so these are exact (a force sampled at an instant is
+        #: not: a step cut short to land on an output time carries a larger force for a shorter time)
+        self.impulse = {"a": np.zeros(3), "b": np.zeros(3)}
 
     def run(self, dt: float) -> None:
         a, b = self.a.data(), self.b.data()
@@ -107,12 +112,14 @@ class CouplingStage:
         self.a.add_force(a.ids, fa, ta)
         self.b.add_force(b.ids, fb, tb)
         self.last = (a.ids, fa, ta, b.ids, fb, tb)
+        self.impulse["a"] += dt * np.array([fa[:, 0].sum(), fa[:, 1].sum(), ta.sum()])
+        self.impulse["b"] += dt * np.array([fb[:, 0].sum(), fb[:, 1].sum(), tb.sum()])
 
     def stage(self) -> Stage:
         law = self.law
         return Stage("coupling", "coupling", f"{law.name}({self.a.name}, {self.b.name})", [f"coupling: {law.name}"],
                      f"forces between {self.a.phase.name}.{self.a.name} and {self.b.phase.name}.{self.b.name} at the "
-                     "end of the step; each phase holds them over its next step (sub-steps included)", self.run)
+                     "start of the step; each phase holds them over the step (sub-steps included)", self.run)
 
 
 def build_couplings(scene, phases):

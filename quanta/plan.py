@@ -12,6 +12,7 @@ from typing import Callable
 
 #: positions in the calculation cycle, in order
 CYCLE = (
+    "coupling",     # interaction between phases, both at the start of the step; held over the step
     "predict",      # first half of the integrator (kick, drift)
     "boundaries",   # periodic wrap, inflow/outflow
     "neighbours",   # cell lists
@@ -20,7 +21,6 @@ CYCLE = (
     "rates",        # SPH pair loop
     "contacts",     # BPM contacts and bonds (a sub-cycling phase's whole sub-steps)
     "correct",      # second half of the integrator
-    "coupling",     # interaction between phases at the synchronised end of the step; held over the next
     "check",        # blow-up detection
 )
 

@@ -10,7 +10,7 @@ their stages into a :class:`~quanta.plan.Plan`, and steps.  The plan is what run
   step is more than :data:`SUBCYCLE_RATIO` times smaller runs ``N = ceil(dt / dt_own)``
   equal sub-steps inside its stage, with the coupling forces held; otherwise every phase
   takes the common, smaller step (``[run].subcycling = "off"`` forces that).  The coupling
-  stages run at the end of the step, when all phases are at the same time.
+  stages run first, when all phases are at the same time, with the step the forces are held over.
 * **Batches.**  When every stage of the plan has a compiled batch path (a lone BPM phase),
   the loop runs up to :data:`BATCH_STEPS` adaptive steps per call between its checks; the
   step that lands on an output time is then an ordinary one.
@@ -29,6 +29,8 @@ import signal
 import threading
 import time as _time
 from dataclasses import dataclass
+
+import numpy as np
 
 from . import __version__
 from .coupling import build_couplings
@@ -138,10 +140,25 @@ class Simulation:
         return out
 
     def history(self) -> dict:
-        """The phases' named scalars now (the row of ``/history``)."""
+        """The phases' named scalars now (the row of ``/history``), and for every coupled set the total
+        coupling force and torque on it (``<set>.coupling_fx``, ``.coupling_fy`` in N/m, ``.coupling_torque``
+        in N m/m, about each disc's centre: the forces held over the step just taken) and their time integrals
+        since t = 0 (``.coupling_impulse_x``, ``_y`` in N s/m, ``.coupling_angular_impulse``): exact, where the
+        force is a sample."""
         out = {}
         for ph in self.phases:
             out.update(ph.history())
+        sets = {}
+        for c in self.couplings:
+            for view, side in ((c.a, "a"), (c.b, "b")):
+                if view.name not in sets:
+                    _, f, t = view.force()
+                    sets[view.name] = [f[:, 0].sum(), f[:, 1].sum(), t.sum(), np.zeros(3)]
+                sets[view.name][3] = sets[view.name][3] + c.impulse[side]
+        for name, (fx, fy, t, imp) in sets.items():
+            out.update({f"{name}.coupling_fx": float(fx), f"{name}.coupling_fy": float(fy), f"{name}.coupling_torque": float(t),
+                        f"{name}.coupling_impulse_x": float(imp[0]), f"{name}.coupling_impulse_y": float(imp[1]),
+                        f"{name}.coupling_angular_impulse": float(imp[2])})
         return out
 
     def stable_dt(self) -> float:
@@ -199,13 +216,16 @@ class Simulation:
         self._good_at = self.step
 
     def snapshot(self) -> dict:
-        """All state of every phase, the time and the step."""
-        return {"time": self.time, "step": self.step, "phases": [ph.snapshot() for ph in self.phases]}
+        """All state of every phase, the coupling impulses, the time and the step."""
+        return {"time": self.time, "step": self.step, "phases": [ph.snapshot() for ph in self.phases],
+                "impulses": [{k: v.copy() for k, v in c.impulse.items()} for c in self.couplings]}
 
     def restore(self, snap: dict) -> None:
         """Put back a :meth:`snapshot`: the run continues exactly as from there."""
         for ph, s in zip(self.phases, snap["phases"]):
             ph.restore(s)
+        for c, imp in zip(self.couplings, snap["impulses"]):
+            c.impulse = {k: v.copy() for k, v in imp.items()}
         self.time, self.step = snap["time"], snap["step"]
 
     def history_trigger(self):
@@ -258,7 +278,6 @@ class Simulation:
         try:
             for ph in self.phases:
                 ph.prime()
-            self._couple(self.stable_dt() if self._coupling else 0.0)
             self._save_good()
             if writer:
                 writer.write_frame(self.time, self.step, self.frame())

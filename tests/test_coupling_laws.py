@@ -59,3 +59,18 @@ def test_the_disc_surface_velocity_counts():
     assert f_spin == pytest.approx(law(kn=1e9).forces(a, b, 1e-5)[0])
     a, b = pair([0.009, 0.0], [0.0, 0.0], vd=(0.5, 0.0))
     assert law(kn=1e9).forces(a, b, 1e-5)[0] == pytest.approx(f_spin)
+
+
+@pytest.mark.parametrize("n_discs", [3, 80])
+def test_pair_search_finds_exactly_the_pairs_within_reach(n_discs):
+    """Both paths (a few discs: vectorised per disc; many: a k-d tree) against brute force."""
+    from quanta_coupling.pairs import pairs_within
+
+    rng = np.random.default_rng(n_discs)
+    xa, xb = rng.uniform(0, 1, (2000, 2)), rng.uniform(0, 1, (n_discs, 2))
+    reach = rng.uniform(0.01, 0.08, n_discs)
+    i, j, d, r = pairs_within(xa, xb, reach)
+    dist = np.hypot(*(xa[:, None, :] - xb[None, :, :]).transpose(2, 0, 1))
+    want = {(int(a), int(b)) for a, b in zip(*np.nonzero(dist < reach[None, :]))}
+    assert {(int(a), int(b)) for a, b in zip(i, j)} == want and len(i) == len(want)
+    assert np.allclose(d, xa[i] - xb[j]) and np.allclose(r, dist[i, j])

@@ -85,8 +85,8 @@ def test_plan_prints_stages_steps_and_ratio():
     sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
     text = sim.plan.describe()
     names = [f"{s.phase}.{s.name}" for s in sim.plan.stages]
-    assert names.index("sph.pair_loop") < names.index("bpm.advance") < names.index("sph.kick") \
-        < names.index("coupling.spring(water, puck)")
+    assert names.index("coupling.spring(water, puck)") < names.index("sph.kick_drift") \
+        < names.index("sph.pair_loop") < names.index("bpm.advance") < names.index("sph.kick")
     assert "sub-cycles" in text and "bpm.advance" in text
     steps = "\n".join(sim.describe_steps())
     assert "bpm sub-cycles" in steps and "sph: stable step" in steps
@@ -178,3 +178,22 @@ def test_fluid_particles_inside_discs_at_the_start_are_removed_and_reported(tmp_
     out = tmp_path / "c.h5"
     sim.run(output=out, max_steps=2)
     assert any("removed 16 particles" in e for e in quanta.load(out).events)
+
+
+def test_history_records_coupling_forces_and_exact_impulses(tmp_path):
+    """The impulse on each coupled set is the time integral of the held forces; the fluid's and the
+    solid's cancel, and the solid's equals its momentum change (no other force acts on the puck)."""
+    import quanta
+
+    data = coupled_scene(history_every_steps=1, output_every_steps=1000)
+    sim = Simulation(Scene.from_dict(data, registry=REG))
+    bpm = sim.phase("bpm")
+    p0 = (bpm.views()["puck"].data().m[:, None] * bpm.asm.v).sum(axis=0)
+    out = tmp_path / "h.h5"
+    sim.run(output=out, max_steps=30)
+    h = quanta.load(out).history
+    for axis in "xy":
+        jw, jp = h[f"water.coupling_impulse_{axis}"], h[f"puck.coupling_impulse_{axis}"]
+        assert np.abs(jw + jp).max() <= 1e-14 * np.abs(jp).max() and np.abs(jp).max() > 0
+    p1 = (bpm.views()["puck"].data().m[:, None] * bpm.asm.v).sum(axis=0)
+    assert np.allclose(p1 - p0, [h["puck.coupling_impulse_x"][-1], h["puck.coupling_impulse_y"][-1]], rtol=1e-9, atol=1e-15)
