@@ -1,0 +1,156 @@
+"""The paper's supersonic gas cylinder: drag coefficient of a disc driven at 729.7 m/s through air.
+
+    quanta run examples/gas_cylinder/scene.toml -o gas_cylinder.h5       # dx = 4 mm, 28 125 particles
+    python examples/gas_cylinder/compare.py gas_cylinder.h5              # C_d, plot gas_cylinder.png
+    python examples/gas_cylinder/compare.py --resolutions                # dx = 8 and 4 mm, run times
+
+C_d = F / (0.5 rho v^2 2R) per metre of thickness, from the run's history: the time integral
+of the coupling force on the disc (``disc.coupling_impulse_x``, exact, where a sampled force is
+not), differenced over a window.  The window is 1 to 2.5 diameters of travel: the bow shock
+has formed by then (it stands off about 0.3 R ahead of the disc at this Mach number) and the
+disc is still more than 2 diameters from the far wall.  The measured value at this Mach number
+is uncertain: the reference file (Gowen & Perkins 1953, NACA TN 2960) verifies C_d = 2.1 near
+M = 1 and 1.34 at M = 2.9; between them, the monotone trend gives about 1.35-1.45 at M = 2-2.5
+(marked UNVERIFIED there).  We compare with 1.40 and show the band; the modified-Newtonian
+forebody drag (no base drag, a lower bound) is printed beside it.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+SCENE = HERE / "scene.toml"
+V, R, RHO, P, GAMMA = 729.7, 0.1, 1.2, 101325.0, 1.4
+C = math.sqrt(GAMMA * P / RHO)
+MACH = V / C
+Q = 0.5 * RHO * V**2 * 2 * R           # N/m per unit C_d
+WINDOW = (2 * R / V, 5 * R / V)         # s: 1 to 2.5 diameters of travel
+EXPECTED, BAND = 1.40, (1.35, 1.45)     # trend of Gowen & Perkins at M = 2-2.5 (unverified in the reference)
+
+
+def newtonian(mach: float) -> float:
+    """Modified-Newtonian forebody C_d at ``mach`` from the reference table (a lower bound)."""
+    rows = [r for r in csv.DictReader(line for line in open(HERE / "cylinder_supersonic_drag.csv")
+                                      if not line.startswith("#")) if "Newtonian" in r["source"]]
+    m = np.array([float(r["Mach"]) for r in rows])
+    cd = np.array([float(r["Cd"]) for r in rows])
+    return float(np.interp(mach, m, cd))
+
+
+def drag(run_file):
+    """(times, C_d(t) over successive history intervals, C_d over the window)."""
+    import quanta
+
+    h = quanta.load(run_file).history
+    t, j = np.asarray(h["time"]), np.asarray(h["disc.coupling_impulse_x"])
+    cd_t = -np.diff(j) / np.diff(t) / Q
+    if t[-1] < WINDOW[1]:
+        return 0.5 * (t[1:] + t[:-1]), cd_t, float("nan")
+    j0, j1 = np.interp(WINDOW, t, j)
+    return 0.5 * (t[1:] + t[:-1]), cd_t, float(-(j1 - j0) / (WINDOW[1] - WINDOW[0]) / Q)
+
+
+def errors(run_file) -> dict:
+    _, _, cd = drag(run_file)
+    return {"cd": cd, "error": cd / EXPECTED - 1.0}
+
+
+def report(run_file) -> bool:
+    _, cd_t, cd = drag(run_file)
+    print(f"{run_file}: Mach {MACH:.3f} (c = {C:.1f} m/s); window {WINDOW[0] * 1e3:.3f}-{WINDOW[1] * 1e3:.3f} ms "
+          f"(1 to 2.5 diameters of travel)")
+    if not math.isfinite(cd):
+        print("  the run ends before the window: no C_d")
+        return False
+    print(f"  C_d = {cd:.3f} over the window; measured trend {EXPECTED:.2f} ({BAND[0]:.2f}-{BAND[1]:.2f}): "
+          f"{cd / EXPECTED - 1:+.1%}; modified-Newtonian forebody (lower bound) {newtonian(MACH):.3f}")
+    return True
+
+
+def plot(run_files, out_png):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import quanta
+
+    first = quanta.load(run_files[0])
+    frames = [i for i in range(len(first)) if first.times[i] > 0][:3]
+    fig, axes = plt.subplots(1 + len(frames), 1, figsize=(8, 3.2 * (1 + len(frames))))
+    ax = axes[0]
+    for f in run_files:
+        tm, cd_t, cd = drag(f)
+        k = max(1, len(cd_t) // 40)  # impulse differenced over about 40 intervals
+        run = quanta.load(f)
+        label = f"{run.frame(0)['air']['x'].shape[0]} SPH particles: C_d = {cd:.2f} in the window"
+        n = (len(cd_t) // k) * k
+        ax.plot(tm[:n].reshape(-1, k).mean(axis=1) * 1e3, cd_t[:n].reshape(-1, k).mean(axis=1), label=label)
+    ax.axvspan(WINDOW[0] * 1e3, WINDOW[1] * 1e3, color="0.9", label="window: 1-2.5 D of travel")
+    ax.axhspan(*BAND, color="tab:green", alpha=0.2, label=f"measured trend at M = 2-2.5 ({BAND[0]}-{BAND[1]})")
+    ax.axhline(newtonian(MACH), color="tab:gray", ls="--", label="modified Newtonian forebody (lower bound)")
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("C_d")
+    ax.set_ylim(0, 4)
+    ax.legend(fontsize=7)
+    ax.set_title(f"disc R = {R} m at {V} m/s (Mach {MACH:.2f}) in air, paper's momentum coupling")
+    for a, i in zip(axes[1:], frames):
+        fr = first.frame(i)
+        air, disc = fr["air"], fr["disc"]
+        sc = a.scatter(air["x"][:, 0], air["x"][:, 1], c=air["rho"], s=1, cmap="viridis", vmin=0, vmax=4 * RHO)
+        for x, r in zip(disc["x"], disc["r"]):
+            a.add_patch(plt.Circle(x, r, color="k", fill=False))
+        a.set_aspect("equal")
+        a.set_title(f"t = {first.times[i] * 1e3:.3f} ms: density (kg/m^3)", fontsize=9)
+        fig.colorbar(sc, ax=a, fraction=0.03)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)
+    return out_png
+
+
+def resolutions(outdir: Path, spacings=(8.0e-3, 4.0e-3)):
+    from quanta.bench.study import Case, run_study
+
+    cases = [Case(f"dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"], {"dx": dx}) for dx in spacings]
+    done = run_study(SCENE, cases, outdir, errors=errors)
+    print()
+    print(f"{'dx (mm)':>8} {'particles':>9} {'steps':>6} {'wall (s)':>9} {'C_d':>7} {'vs 1.40':>8}")
+    for o in done:
+        if not o.stable:
+            print(f"{o.case.meta['dx'] * 1e3:8.3g} {o.particles:9d} {o.steps:6d} {o.wall:9.1f}  {o.message}")
+            continue
+        print(f"{o.case.meta['dx'] * 1e3:8.3g} {o.particles:9d} {o.steps:6d} {o.wall:9.1f} {o.errors['cd']:7.3f} "
+              f"{o.errors['error']:+8.1%}")
+    good = [o.path for o in done if o.stable]
+    if good:
+        print(f"wrote {plot(good[::-1], outdir / 'gas_cylinder.png')}")
+    return done
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="*", help="run files of examples/gas_cylinder/scene.toml (the first is pictured)")
+    ap.add_argument("-o", "--output", help="PNG to write (default: next to the first run file)")
+    ap.add_argument("--resolutions", action="store_true", help="run dx = 8 and 4 mm; C_d and run times")
+    ap.add_argument("--outdir", default="gas_cylinder_runs", help="where --resolutions puts its runs")
+    args = ap.parse_args(argv)
+    if args.resolutions:
+        done = resolutions(Path(args.outdir))
+        return 0 if all(o.stable for o in done) else 1
+    if not args.runs:
+        ap.error("give run files, or --resolutions")
+    ok = all([report(f) for f in args.runs])
+    png = args.output or str(Path(args.runs[0]).with_suffix(".png"))
+    print(f"wrote {plot(args.runs, png)}")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
