@@ -102,11 +102,12 @@ class Simulation:
     def components_used(self) -> list[dict]:
         reg = self.scene.registry
         out = []
-        for ph in self.phases:
-            for role, name in ph.components_used():
-                e = reg.entry(role, name)
-                out.append({"role": role, "name": name, "plugin": e.plugin,
-                            "distribution": e.distribution, "version": e.version})
+        used = [pair for ph in self.phases for pair in ph.components_used()]
+        used += [("coupling", c.law.name) for c in self.couplings if ("coupling", c.law.name) not in used]
+        for role, name in used:
+            e = reg.entry(role, name)
+            out.append({"role": role, "name": name, "plugin": e.plugin,
+                        "distribution": e.distribution, "version": e.version})
         return out
 
     def provenance(self) -> dict:

@@ -95,8 +95,6 @@ def test_runs_in_a_scene_and_the_disc_feels_the_water(installed_plugin):
     assert np.abs(p - p0).max() < 1e-10 * np.abs(p0).max()
 
 
-@pytest.mark.xfail(strict=True, reason="Simulation.components_used() collects the phases' components only: "
-                                       "the [[coupling]] laws (ours or a third party's) are not in the provenance")
 def test_provenance_names_the_distribution(installed_plugin):
     data = scene_data()
     sim = Simulation(Scene.from_dict(data, registry=Registry()))
