@@ -10,7 +10,7 @@ A scene couples two named particle sets (of the same phase or of two phases) wit
 At the start of each step, when both phases are at the same time, the core's coupling
 stage reads both sets through their :class:`~quanta.phase.ParticleView` (stable ids,
 per metre of thickness), asks the law for the force on every particle of both, and adds
-them to the views' accumulators.  Each phase holds these forces over the next step (a
+them to the views' accumulators.  Each phase holds these forces over that step (a
 sub-cycling phase over all its sub-steps), so the impulse one set receives is exactly
 the one the other gives (``docs/phases.md``).  The physics lives in the laws (plugins);
 this module knows only sets, forces and torques.
