@@ -84,3 +84,24 @@ def load_example(name):
     sys.modules[mod_name] = module
     spec.loader.exec_module(module)
     return module
+
+
+def install_example_package(tmp_path, monkeypatch, src, distribution: str, package: str, entry: str,
+                            version: str = "0.1.0"):
+    """What `pip install examples/<package>` leaves, without pip: ``src`` importable and a dist-info with
+    the ``quanta`` entry point ``entry = <package>.plugin``.  Returns a function that forgets the package's
+    modules again (call it on teardown)."""
+    import sys
+
+    dist = tmp_path / f"{distribution.replace('-', '_')}-{version}.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {distribution}\nVersion: {version}\n")
+    (dist / "entry_points.txt").write_text(f"[quanta]\n{entry} = {package}.plugin\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.syspath_prepend(str(src))
+
+    def forget():
+        for mod in [m for m in sys.modules if m.startswith(package)]:
+            del sys.modules[mod]
+
+    return forget

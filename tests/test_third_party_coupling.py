@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import install_example_package
 
 from quanta.errors import SceneError
 from quanta.phase import SetData
@@ -22,15 +23,9 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "third_party_coupli
 @pytest.fixture
 def installed_plugin(tmp_path, monkeypatch):
     """What `pip install examples/third_party_coupling` leaves: the package importable and a dist-info."""
-    dist = tmp_path / "quanta_hertz-0.1.0.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: quanta-hertz\nVersion: 0.1.0\n")
-    (dist / "entry_points.txt").write_text("[quanta]\nhertz = quanta_hertz.plugin\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.syspath_prepend(str(EXAMPLE / "src"))
+    forget = install_example_package(tmp_path, monkeypatch, EXAMPLE / "src", "quanta-hertz", "quanta_hertz", "hertz")
     yield
-    for mod in [m for m in sys.modules if m.startswith("quanta_hertz")]:
-        del sys.modules[mod]
+    forget()
 
 
 def scene_data():

@@ -1,9 +1,9 @@
 """A third-party package registers through the same entry-point group as the built-ins."""
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import install_example_package
 
 from quanta.registry import Registry
 from quanta.scene import Scene
@@ -16,15 +16,10 @@ PLUGIN_SRC = Path(__file__).resolve().parents[1] / "examples" / "third_party_plu
 @pytest.fixture
 def installed_plugin(tmp_path, monkeypatch):
     """What `pip install` leaves: the package importable and a dist-info with entry_points.txt."""
-    dist = tmp_path / "quanta_kolmogorov-0.1.0.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: quanta-kolmogorov\nVersion: 0.1.0\n")
-    (dist / "entry_points.txt").write_text("[quanta]\nkolmogorov = quanta_kolmogorov.plugin\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.syspath_prepend(str(PLUGIN_SRC))
+    forget = install_example_package(tmp_path, monkeypatch, PLUGIN_SRC, "quanta-kolmogorov", "quanta_kolmogorov",
+                                     "kolmogorov")
     yield
-    for mod in [m for m in sys.modules if m.startswith("quanta_kolmogorov")]:
-        del sys.modules[mod]
+    forget()
 
 
 def test_entry_point_plugin_is_listed_with_its_distribution(installed_plugin):
