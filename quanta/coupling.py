@@ -17,6 +17,7 @@ this module knows only sets, forces and torques.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -54,6 +55,12 @@ class CouplingLaw(Component):
     def cutoff(self, radius_a: np.ndarray, radius_b: np.ndarray) -> np.ndarray:
         """Centre distance (m) beyond which a pair (radius of a, radius of b; broadcast) feels nothing."""
         raise NotImplementedError
+
+    def stable_dt(self, a: SetData, b: SetData) -> float | None:
+        """The largest step (s) over which the law's force may be held safely now, or None (no bound: the
+        default).  A stiff penalty law bounds it by about sqrt(m / k) of its stiffest pair; the loop's step is
+        then at most this (the force is held over the whole step, so sub-cycling does not help)."""
+        return None
 
     def forces(self, a: SetData, b: SetData, dt: float):
         """Forces and torques on every particle of ``a`` and ``b``: ``(fa (na, 2), ta (na,), fb (nb, 2),
@@ -114,6 +121,13 @@ class CouplingStage:
         self.last = (a.ids, fa, ta, b.ids, fb, tb)
         self.impulse["a"] += dt * np.array([fa[:, 0].sum(), fa[:, 1].sum(), ta.sum()])
         self.impulse["b"] += dt * np.array([fb[:, 0].sum(), fb[:, 1].sum(), tb.sum()])
+
+    def stable_dt(self) -> float:
+        """The law's bound on the loop's step (inf when it has none); reads the sets only if the law bounds it."""
+        if type(self.law).stable_dt is CouplingLaw.stable_dt:
+            return math.inf
+        dt = self.law.stable_dt(self.a.data(), self.b.data())
+        return math.inf if dt is None else float(dt)
 
     def stage(self) -> Stage:
         law = self.law

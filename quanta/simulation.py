@@ -173,6 +173,8 @@ class Simulation:
         for ph in self.subcyclers:  # a phase not much faster than the others shares their step
             if not self.leaders or not self.subcycling or dt <= SUBCYCLE_RATIO * own[ph]:
                 dt = min(dt, own[ph])
+        for c in self.couplings:  # a coupling force is held over the whole step: a stiff law bounds the step itself
+            dt = min(dt, c.stable_dt())
         landing = self.time + dt >= target * (1 - 1e-12) - 1e-300
         if landing:
             dt = target - self.time

@@ -52,6 +52,16 @@ class Spring(CouplingLaw):
         return fa, np.zeros(a.n), fb, tb
 
 
+class BoundedSpring(Spring):
+    """The spring law with a fixed bound on the step its held force allows (for the loop's step test)."""
+
+    name = "bounded_spring_test"
+    summary = "test law: the spring, bounding the step to 1e-7 s"
+
+    def stable_dt(self, a, b):
+        return 1.0e-7
+
+
 class SwirlParams(Params):
     amplitude: float = Field(1.0, description="(m/s^2)")
 
@@ -70,4 +80,4 @@ class Swirl(Component):
 
 @hookimpl
 def quanta_components():
-    return [Spring, Swirl]
+    return [Spring, BoundedSpring, Swirl]

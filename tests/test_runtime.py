@@ -197,3 +197,12 @@ def test_history_records_coupling_forces_and_exact_impulses(tmp_path):
         assert np.abs(jw + jp).max() <= 1e-14 * np.abs(jp).max() and np.abs(jp).max() > 0
     p1 = (bpm.views()["puck"].data().m[:, None] * bpm.asm.v).sum(axis=0)
     assert np.allclose(p1 - p0, [h["puck.coupling_impulse_x"][-1], h["puck.coupling_impulse_y"][-1]], rtol=1e-9, atol=1e-15)
+
+
+def test_a_stiff_coupling_law_bounds_the_loops_step():
+    """A law may bound the step its held force allows (CouplingLaw.stable_dt); the loop takes the smallest."""
+    data = coupled_scene()
+    data["coupling"][0]["name"] = "bounded_spring_test"
+    sim = Simulation(Scene.from_dict(data, registry=REG))
+    sim.run(max_steps=2)
+    assert sim.stable_dt() == 1.0e-7 and sim.time == pytest.approx(2.0e-7)

@@ -106,3 +106,18 @@ def test_bad_parameter_names_its_key(installed_plugin):
     keys = [p.key for p in err.value.problems]
     assert "coupling[0].stiffness" in keys and "coupling[0].particle_radius" in keys
     assert "coupling[0].stiffness = -1.0: must be > 0.0" in str(err.value)
+
+
+def test_the_hertz_law_bounds_the_step_by_its_stiffest_contact(installed_plugin):
+    from quanta_hertz.plugin import HertzCoupling
+
+    law = HertzCoupling(HertzCoupling.Params(stiffness=1e6, particle_radius=5e-4))
+    a = SetData(np.array([0]), np.array([[0.0101, 0.0]]), np.zeros((1, 2)), np.array([1e-3]), np.array([1.3e-3]),
+                np.zeros(1), np.zeros(1))
+    b = SetData(np.array([0]), np.zeros((1, 2)), np.zeros((1, 2)), np.array([2.0]), np.array([0.01]),
+                np.zeros(1), np.zeros(1))
+    delta = 0.01 + 5e-4 - 0.0101
+    m = 1.0 / (1.0 / 1e-3 + 1.0 / 2.0)
+    assert law.stable_dt(a, b) == pytest.approx(0.2 * np.sqrt(m / (1.5e6 * np.sqrt(delta))))
+    a.x[0, 0] = 0.02
+    assert law.stable_dt(a, b) is None

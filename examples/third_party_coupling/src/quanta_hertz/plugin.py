@@ -68,6 +68,16 @@ class HertzCoupling(CouplingLaw):
             np.add.at(fb, j, -f)
         return fa, np.zeros(a.n), fb, np.zeros(b.n)
 
+    def stable_dt(self, a, b):
+        """0.2 sqrt(m_f / k) of the stiffest pair, k = dF/d(delta) = 1.5 k_h delta^(1/2) (None without contact):
+        the loop holds the force over its step, so a stiff contact must bound the step."""
+        i, j, d, r, delta = self._contacts(a, b)
+        if i.size == 0 or not np.any(delta > 0):
+            return None
+        k = 1.5 * self.params.stiffness * np.sqrt(delta)
+        m = 1.0 / (1.0 / a.m[i] + 1.0 / b.m[j])
+        return float(0.2 * np.sqrt(np.min(m[k > 0] / k[k > 0])))
+
     def potential(self, a, b) -> float:
         """U = sum over pairs of 2/5 k_h overlap^(5/2) (J per m of thickness)."""
         delta = self._contacts(a, b)[4]
