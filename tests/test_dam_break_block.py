@@ -1,24 +1,17 @@
 """Dam break on a bonded-particle block (examples/dam_break_block), coarse: 10 mm water, 0.3 s."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import quanta
+from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "dam_break_block"
-
-
-def _compare():
-    spec = importlib.util.spec_from_file_location("dam_break_block_compare", EXAMPLE / "compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +33,7 @@ def test_runs_with_the_bpm_sub_cycled(coarse_run):
 
 def test_impulses_cancel_and_mass_is_exact(coarse_run):
     sim, out = coarse_run
-    f = _compare().figures(out)
+    f = load_example("dam_break_block").figures(out)
     assert f["impulse_max"] > 1.0, "the water never reached the block"
     assert f["impulse_balance"] < 1e-12
     assert f["mass_drift"] <= 1e-13
@@ -48,7 +41,7 @@ def test_impulses_cancel_and_mass_is_exact(coarse_run):
 
 def test_the_impact_breaks_bonds_and_the_picture_is_drawn(coarse_run, tmp_path):
     sim, out = coarse_run
-    cmp = _compare()
+    cmp = load_example("dam_break_block")
     f = cmp.figures(out)
     assert f["broken_tension"][-1] + f["broken_shear"][-1] > 0
     assert Path(cmp.plot(out, tmp_path / "dam.png")).stat().st_size > 10000

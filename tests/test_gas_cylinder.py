@@ -1,24 +1,17 @@
 """The paper's supersonic gas cylinder (examples/gas_cylinder) at a coarse 16 mm spacing."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import quanta
+from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder"
-
-
-def _compare():
-    spec = importlib.util.spec_from_file_location("gas_cylinder_compare", EXAMPLE / "compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +24,7 @@ def coarse_run(tmp_path_factory):
 
 def test_drag_coefficient_and_bow_shock_at_16_mm(coarse_run, tmp_path):
     sim, out = coarse_run
-    cmp = _compare()
+    cmp = load_example("gas_cylinder")
     e = cmp.errors(out)
     assert abs(e["error"]) < 0.15, f"C_d {e['cd']:.3f} (16 mm; 1.37 at the default 4 mm)"
     run = quanta.load(out)
