@@ -188,6 +188,3 @@ class Phase(abc.ABC):
 
     def clear_coupling(self) -> None:
         """Zero the coupling forces accumulated through the views (a new evaluation starts)."""
-
-    def after_coupling(self) -> None:
-        """Called once all coupling stages of a step have added their forces."""

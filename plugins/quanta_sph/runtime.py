@@ -401,7 +401,7 @@ class SPHRuntime(Phase):
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
                          "one fused gather loop: acceleration of each fluid particle", self._rates))
-        held = " (+ dt/2 f_couple / m: coupling forces held over the step)" if self._coupled_hint() else ""
+        held = " (+ dt/2 f_couple / m: coupling forces held over the step)" if "f_couple" in self.store else ""
         out[0].detail += held
         out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}{held}", self._correct))
         leave = "particles leaving the domain" if self.leaving == "stop" else "(leaving particles are deleted)"
@@ -593,9 +593,6 @@ class SPHRuntime(Phase):
         h = st["h"][rows].copy() if self.smoothing is not None else np.full(rows.shape[0], self.h)
         return SetData(st["id"][rows].copy(), st["x"][rows].copy(), st["v"][rows].copy(), st["m"][rows].copy(), h,
                        z, z.copy(), st["rho"][rows].copy())
-
-    def _coupled_hint(self):
-        return "f_couple" in self.store
 
     def clear_coupling(self):
         st = self.store
