@@ -51,6 +51,15 @@ class CouplingLaw(Component):
     #: remove, at set-up, particles of the first set whose centres lie inside a disc of the second
     #: (a fluid particle inside a solid at the start is not a state any law can start from)
     clears_overlap: ClassVar[bool] = True
+    #: the law places boundary particles in the fluid phase (``ParticleView.add_boundary``) in :meth:`setup`:
+    #: a fluid phase that hosts the first set then prepares its boundary-particle terms
+    boundary_particles: ClassVar[bool] = False
+
+    def setup(self, a, b) -> list[str]:
+        """Once, before the run, with the two :class:`~quanta.phase.ParticleView` objects: place boundary
+        particles, check resolution.  Returns notes for the user; raise ``ValueError`` (its message says
+        what is wrong and what is accepted) when the sets cannot be coupled by this law."""
+        return []
 
     def cutoff(self, radius_a: np.ndarray, radius_b: np.ndarray) -> np.ndarray:
         """Centre distance (m) beyond which a pair (radius of a, radius of b; broadcast) feels nothing."""
@@ -165,6 +174,12 @@ def build_couplings(scene, phases):
     for c in couplings:
         if c.law.clears_overlap:
             notes += _clear_overlap(c)
+        try:
+            notes += [f"{c.config.key} ({c.law.name}): {note}" for note in c.law.setup(c.a, c.b)]
+        except ValueError as err:
+            problems.append(Problem(scene.source, f"{c.config.key}.between", list(c.config.between), str(err)))
+    if problems:
+        raise SceneError(problems)
     if not couplings:
         return [], [], ([Skipped("coupling", "coupling", "no [[coupling]] in the scene")] if len(phases) > 1 else []), notes
     touched = []

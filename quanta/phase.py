@@ -42,6 +42,8 @@ class SetData:
         theta: (n,) rotation (rad), zeros where particles do not rotate.
         omega: (n,) angular velocity (rad/s), zeros where particles do not rotate.
         rho: (n,) density (kg/m^3) where the phase has one, else None.
+        a: (n, 2) acceleration (m/s^2) over the last step where the phase knows it, else None.
+        alpha: (n,) angular acceleration (rad/s^2) over the last step where the phase knows it, else None.
     """
 
     ids: np.ndarray
@@ -52,6 +54,8 @@ class SetData:
     theta: np.ndarray
     omega: np.ndarray
     rho: np.ndarray | None = None
+    a: np.ndarray | None = None
+    alpha: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -90,8 +94,56 @@ class ParticleView:
         """(ids, forces (n, 2) N/m, torques (n,) N m/m) accumulated since the last clear."""
         return self.phase.view_force(self.name)
 
+    def resolution(self) -> dict | None:
+        """For a fluid set: ``{"spacing": dx (m), "support": kernel support radius (m), "period": (Lx or None,
+        Ly or None) (m, the periodic lengths of its box)}``; else None."""
+        return self.phase.view_resolution(self.name)
+
+    def add_boundary(self, name: str, x: np.ndarray, volume: np.ndarray) -> "BoundaryView":
+        """Boundary particles for this fluid, carried by something else (at set-up, before the run).
+
+        ``x`` (k, 2) positions (m), ``volume`` (k,) their areas (m^2 per m of thickness).  The fluid
+        phase treats them like its own extrapolated walls (they enter its density sums; pressure
+        and no-slip velocity come from the fluid around them, with the acceleration the owner
+        gives), and keeps their pair forces on the fluid apart (:meth:`BoundaryView.push`).  The owner
+        moves them (:meth:`BoundaryView.move`), hands the push to the fluid through the view's
+        :meth:`add_force` and takes the reaction (:meth:`BoundaryView.reaction`) itself: equal and
+        opposite forces, held over the same step."""
+        return self.phase.view_add_boundary(self.name, name, np.asarray(x, np.float64).reshape(-1, 2),
+                                            np.asarray(volume, np.float64).reshape(-1))
+
     def __repr__(self) -> str:
         return f"ParticleView({self.phase.name}.{self.name}, {self.kind})"
+
+
+class BoundaryView:
+    """Boundary particles a fluid phase hosts for an owner (a coupling law): see
+    :meth:`ParticleView.add_boundary`.  Rows follow the order they were given in."""
+
+    def __init__(self, phase: "Phase", fluid: str, name: str, ids: np.ndarray):
+        self.phase, self.fluid, self.name, self.ids = phase, fluid, name, ids
+
+    @property
+    def n(self) -> int:
+        return int(self.ids.shape[0])
+
+    def move(self, x: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+        """Where they are at the end of the step now starting (m), their velocity (m/s) and acceleration
+        (m/s^2): the fluid's next pair loop sees them there."""
+        self.phase.view_boundary_move(self, x, v, a)
+
+    def positions(self) -> np.ndarray:
+        """(k, 2) where they are now (m; on a periodic axis the fluid phase may have wrapped them)."""
+        return self.phase.view_boundary_positions(self)
+
+    def reaction(self) -> np.ndarray:
+        """(k, 2) force (N per m of thickness) the fluid exerts on each of them, from the fluid's last pair loop."""
+        return self.phase.view_boundary_reaction(self)
+
+    def push(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(ids, forces (n, 2) N/m)`` on every particle of the fluid set from all these boundary particles,
+        from the same pair loop: minus the sum of :meth:`reaction` (to round-off)."""
+        return self.phase.view_boundary_push(self)
 
 
 class Phase(abc.ABC):
@@ -185,6 +237,24 @@ class Phase(abc.ABC):
 
     def view_remove(self, set_name: str, ids) -> None:
         raise NotImplementedError(f"phase {self.name!r} cannot remove particles")
+
+    def view_resolution(self, set_name: str) -> dict | None:
+        return None
+
+    def view_add_boundary(self, set_name: str, name: str, x, volume) -> BoundaryView:
+        raise NotImplementedError(f"phase {self.name!r} cannot host boundary particles")
+
+    def view_boundary_move(self, boundary: BoundaryView, x, v, a) -> None:
+        raise NotImplementedError
+
+    def view_boundary_reaction(self, boundary: BoundaryView):
+        raise NotImplementedError
+
+    def view_boundary_push(self, boundary: BoundaryView):
+        raise NotImplementedError
+
+    def view_boundary_positions(self, boundary: BoundaryView):
+        raise NotImplementedError
 
     def clear_coupling(self) -> None:
         """Zero the coupling forces accumulated through the views (a new evaluation starts)."""

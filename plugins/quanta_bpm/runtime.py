@@ -246,7 +246,7 @@ class BPMRuntime(Phase):
         ts = self.ts
         asm = self.asm
         if self.coupled:
-            self._x_step = (asm.x.copy(), asm.th.copy(), asm.time)
+            self._x_step = (asm.x.copy(), asm.th.copy(), asm.time, asm.v.copy(), asm.om.copy())
             self._apply_held()
         fixed = dt if dt is not None else (ts.fixed or 0.0)
         n, code, idx, nbreak, dt = asm.advance(t_until, max_steps, self.cfg.table.safety, fixed,
@@ -334,14 +334,18 @@ class BPMRuntime(Phase):
         phase sub-cycled in it (what the other phase must see for the impulses to match)."""
         asm, rows = self.asm, self._rows(set_name)
         v, om = asm.v[rows].copy(), asm.om[rows].copy()
-        if self._x_step is not None and self.substeps > 1:
-            x0, th0, t0 = self._x_step
+        acc, alpha = np.zeros_like(v), np.zeros_like(om)
+        if self._x_step is not None:
+            x0, th0, t0, v0, om0 = self._x_step
             span = asm.time - t0
             if span > 0:
-                v = (asm.x[rows] - x0[rows]) / span
-                om = (asm.th[rows] - th0[rows]) / span
+                acc = (v - v0[rows]) / span  # the mean acceleration over the last step
+                alpha = (om - om0[rows]) / span
+                if self.substeps > 1:
+                    v = (asm.x[rows] - x0[rows]) / span
+                    om = (asm.th[rows] - th0[rows]) / span
         return SetData(self.ids[rows].copy(), asm.x[rows].copy(), v, asm.m[rows] / self.thickness, asm.r[rows].copy(),
-                       asm.th[rows].copy(), om)
+                       asm.th[rows].copy(), om, a=acc, alpha=alpha)
 
     def view_add_force(self, set_name, ids, force, torque):
         rows = ids  # BPM rows never move: the row of a disc is its id

@@ -3,12 +3,13 @@ from __future__ import annotations
 
 from quanta import hookimpl
 
+from .boundary import BoundaryParticleCoupling
 from .laws import MomentumCoupling
 
 
 @hookimpl
 def quanta_components():
-    return [MomentumCoupling]
+    return [MomentumCoupling, BoundaryParticleCoupling]
 
 
 @hookimpl

@@ -82,10 +82,11 @@ NEIGHBOURS = '''\
 WALL_EXTRAPOLATE = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
-                     eos_prm, bf_prm, vt):
+                     eos_prm, bf_prm, vt, aw):
     """Wall particles of extrapolating models take pressure, density and velocity from their
     fluid neighbours (Adami, Hu & Adams 2012):
-    p_w = (sum_f p_f W + g . sum_f rho_f (x_w - x_f) W) / sum_f W, rho_w = rho(p_w), vt_w = 2 v_w - sum_f v_f W / sum_f W."""
+    p_w = (sum_f p_f W + (g - a_w) . sum_f rho_f (x_w - x_f) W) / sum_f W, rho_w = rho(p_w), vt_w = 2 v_w - sum_f v_f W / sum_f W
+    (a_w: the acceleration of carried boundary particles, aw; fixed walls: 0)."""
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -111,7 +112,7 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
                         svx += v[ib, 0] * w
                         svy += v[ib, 1] * w
             if sw > 0.0:
-                pw = (sp + gx * srx + gy * sry) / sw
+{PW}
                 if set_prm[setx[ia]][0] > 0.5:  # clamp: no suction below the reference pressure
                     pw = max(pw, eos_pressure(eos_prm[mat[ia]][0], {EA}, eos_prm[mat[ia]]))
                 p[ia] = pw
@@ -198,7 +199,7 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, 
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr):
+          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -225,7 +226,7 @@ def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, 
             shx = 0.0
             shy = 0.0
             dvs = 0.0
-{NEIGHBOURS}                        kb = kind[ib]
+{CARRIED_INIT}{NEIGHBOURS}                        kb = kind[ib]
                         r = math.sqrt(r2)
                         F = kernel_F(r, hp)
                         mb = m[ib]
@@ -305,6 +306,71 @@ WALL_FORCE = '''\
                             axs += fx
                             ays += fy
 '''
+#: boundary particles carried by another phase's body: the pair's acceleration of a (cax, cay), shared by the
+#: rates loop (which keeps it apart, in a_carried) and the reaction gather (which sums -m_a times it per particle)
+CARRIED_PAIR = '''\
+                            rhob = rho[ib]
+                            if mat[ib] != mata:
+                                mb, rhob = wall_seen_by(mb, rhob, p[ib], {EB}, eos_prm[mata])
+                            fp = pressure_term(ma, mb, rhoa, rhob, pa, p[ib]) * F
+                            cax = fp * rx
+                            cay = fp * ry
+{CARRIED_VISC}'''
+CARRIED_VISC = '''\
+                            fvx, fvy = visc_accel(mb, rhoa, rhob, mua, mua, {CA}, {CA}, rx, ry, r2, F, vxa - vt[ib, 0], vya - vt[ib, 1], hp, visc_prm)
+                            cax += fvx
+                            cay += fvy
+'''
+CARRIED_RATES = '''\
+                            amx += cax
+                            amy += cay
+{CARRIED_ENERGY}{SHIFT}'''
+CARRIED_ENERGY = '''\
+                            des -= 0.5 * fp * ((vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry)
+{CARRIED_ENERGY_V}'''
+CARRIED_REACTION = '''
+@njit(parallel=True, fastmath=True, cache=True)
+def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm,
+                     mu_mat, visc_prm, e, vt, kc, fr):
+    """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
+    neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
+    for c in prange(ncx * ncy):
+        cx = c % ncx
+        cy = c // ncx
+        for ib in range(cell_start[c], cell_start[c + 1]):
+            if kind[ib] != kc:
+                continue
+            xw = x[ib, 0]
+            yw = x[ib, 1]
+            frx = 0.0
+            fry = 0.0
+            for dcy in range(-1, 2):
+                for dcx in range(-1, 2):
+                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
+                    if nc < 0:
+                        continue
+                    for ia in range(cell_start[nc], cell_start[nc + 1]):
+                        if kind[ia] != 0:
+                            continue
+                        rx = x[ia, 0] + sx - xw
+                        ry = x[ia, 1] + sy - yw
+                        r2 = rx * rx + ry * ry
+{CUT}                        r = math.sqrt(r2)
+                        F = kernel_F(r, hp)
+                        mb = m[ib]
+                        ma = m[ia]
+                        rhoa = rho[ia]
+                        pa = p[ia]
+                        mata = mat[ia]
+                        mua = mu_mat[mata]
+                        vxa = v[ia, 0]
+                        vya = v[ia, 1]
+{CARRIED_PAIR}                        frx -= ma * cax
+                        fry -= ma * cay
+            fr[ib, 0] = frx
+            fr[ib, 1] = fry
+'''
+
 BODY = '''\
                 bx, by = body_accel(xa, ya, bf_prm)
                 axs += bx
@@ -315,7 +381,7 @@ RATES_TAIL = '''\
 {BODY}
                 acc[ia, 0] = axs
                 acc[ia, 1] = ays
-{XSPH_STORE}{ENERGY_STORE}{SHIFT_STORE}'''
+{CARRIED_STORE}{XSPH_STORE}{ENERGY_STORE}{SHIFT_STORE}'''
 
 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
@@ -364,8 +430,16 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     body = [head]
     if viscosity is not None:
         body.append(FLUID_VISC.replace("{ENERGY_V}", ENERGY_V if energy is not None else ""))
+    carried = [k for k, model in seen.items() if getattr(model, "carried", False)]
+    pair = CARRIED_PAIR.replace("{CARRIED_VISC}", CARRIED_VISC if viscosity is not None else "")
     for k, model in seen.items():
         body.append(WALL_HEAD.format(k=k))
+        if k in carried:
+            energy_v = "                            des -= 0.5 * ((vxa - vt[ib, 0]) * fvx + (vya - vt[ib, 1]) * fvy)\n"
+            cen = CARRIED_ENERGY.replace("{CARRIED_ENERGY_V}", energy_v if viscosity is not None else "")
+            body.append(pair + CARRIED_RATES.replace("{CARRIED_ENERGY}", cen if energy is not None else "")
+                        .replace("{SHIFT}", shift))
+            continue
         body.append(WALL_PRESSURE.replace("{SHIFT}", shift) if model.in_pressure else WALL_NO_PRESSURE)
         if viscosity is not None:
             geom = "wn[ib, 0], wn[ib, 1], wd[ib]" if model.needs_geometry else "0.0, 0.0, 0.0"
@@ -376,8 +450,12 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     tail = tail.replace("{ENERGY_STORE}", (ENERGY_STORE if energy is not None else "") + (DIVV_STORE if heat is not None else ""))
     tail = tail.replace("{SHIFT_STORE}", SHIFT_STORE if shifting is not None else "")
     tail = tail.replace("{XSPH_STORE}", "                dvx[ia, 0] = xsx\n                dvx[ia, 1] = xsy\n" if xsph is not None else "")
+    tail = tail.replace("{CARRIED_STORE}", "                ac[ia, 0] = amx\n                ac[ia, 1] = amy\n" if carried else "")
     body.append(tail)
-    source = "".join(body)
+    source = "".join(body).replace("{CARRIED_INIT}", "            amx = 0.0\n            amy = 0.0\n" if carried else "")
+    if carried:
+        dedented = "".join(line[4:] + "\n" for line in pair.splitlines())  # one loop level shallower
+        source += CARRIED_REACTION.replace("{CARRIED_PAIR}", dedented)
     source = source.replace("{NEIGHBOURS}", NEIGHBOURS)
     sound = any(getattr(c, "needs_sound_speed", False) for c in (viscosity, heat) if c is not None)
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
@@ -390,7 +468,9 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     if diffusion is not None:
         use(type(diffusion), "_diff", [("term", "diffusion_term")])
     if any(m.extrapolates for m in wall_models):
-        source = (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity)
+        pw = ("                pw = (sp + (gx - aw[ia, 0]) * srx + (gy - aw[ia, 1]) * sry) / sw\n" if carried
+              else "                pw = (sp + gx * srx + gy * sry) / sw\n")
+        source = (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity).replace("{PW}\n", pw)
                   .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
     if not rate or getattr(density.params, "shepard_every", 0):
         source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source

@@ -9,11 +9,12 @@ from quanta.compile import compile_module
 from quanta.errors import SimulationError
 from quanta.neighbors import CellGrid, neighbour_cell
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
-from quanta.phase import ParticleView, Phase, SetData
+from quanta.phase import BoundaryView, ParticleView, Phase, SetData
 from quanta.plan import Skipped, Stage
 
 from . import integrate as I
 from .codegen import generate
+from .walls import CarriedWall
 
 FIELDS = {
     "x": FieldSpec("x", (2,), np.float64, "position (m)"),
@@ -38,6 +39,10 @@ FIELDS = {
     "wall_normal": FieldSpec("wall_normal", (2,), np.float64, "wall normal into the fluid (-)"),
     "wall_depth": FieldSpec("wall_depth", (), np.float64, "distance behind the wall surface (m)"),
     "f_couple": FieldSpec("f_couple", (2,), np.float64, "coupling force held over the step (N per m of thickness)"),
+    "a_wall": FieldSpec("a_wall", (2,), np.float64, "acceleration of carried boundary particles (m/s^2)"),
+    "a_carried": FieldSpec("a_carried", (2,), np.float64, "acceleration from carried boundary particles, applied "
+                                                          "over the next step (m/s^2)"),
+    "f_react": FieldSpec("f_react", (2,), np.float64, "force of the fluid on a carried boundary particle (N/m)"),
 }
 #: optional [sph] slots: runtime attribute, slot key, what is left out without it
 OPTIONAL_SLOTS = (
@@ -110,6 +115,14 @@ class SPHRuntime(Phase):
             if key not in kind_of:
                 self.wall_models.append(ws.model)
                 kind_of[key] = len(self.wall_models)
+        # boundary particles carried by another phase's bodies: a kind of their own, made when a coupling
+        # law that places them names one of these fluids (their particles come at the law's set-up)
+        fluid_names = {f.name for f in fluids}
+        self.carried_kind = 0
+        if any(getattr(c.law, "boundary_particles", False) and c.between[0] in fluid_names
+               for c in getattr(scene, "couplings", [])):
+            self.wall_models.append(CarriedWall(CarriedWall.Params()))
+            self.carried_kind = len(self.wall_models)
         # per kind: takes part in the density sums / evolves its density / is extrapolated from the fluid
         nk = len(self.wall_models) + 1
         self.in_sums = np.zeros(nk, np.int32)
@@ -152,6 +165,9 @@ class SPHRuntime(Phase):
         if self.needs_geometry:
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
+        if self.carried_kind:
+            for name in ("a_wall", "a_carried", "f_react"):
+                st.add_field(FIELDS[name])
         self.set_prm_rows = []
         i0 = 0
         set_index = 0
@@ -199,7 +215,8 @@ class SPHRuntime(Phase):
         self.set_prm = np.zeros((len(self.set_prm_rows), width))
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall")]
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall",
+                                                           "a_carried", "f_react")]
 
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
                                 self.xsph, self.energy, self.heat, self.shifting,
@@ -221,8 +238,8 @@ class SPHRuntime(Phase):
     def _predict(self, dt):
         st = self.store
         I.kick(st["v"], st["a"], st["kind"], dt)
-        if "f_couple" in st:
-            I.kick_force(st["v"], st["f_couple"], st["m"], st["kind"], dt)
+        if "f_couple" in st:  # the coupling force's whole impulse over the step, before the drift (as a disc gets it)
+            I.kick_force(st["v"], st["f_couple"], st["m"], st["kind"], 2.0 * dt)
         if self.energy is not None:
             I.kick_energy(st["e"], st["de"], st["kind"], dt)
         if self.xsph is not None:
@@ -307,7 +324,7 @@ class SPHRuntime(Phase):
                                   self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
                                   st["e"] if self.energy is not None else _EMPTY1, st["kind"], st["mat"], st["set"],
                                   self.set_prm, self.extrap,
-                                  self.eos_prm, self.bf_prm, st["v_wall"])
+                                  self.eos_prm, self.bf_prm, st["v_wall"], st["a_wall"] if self.carried_kind else _EMPTY2)
 
     def _rates(self, dt=0.0):
         st = self.store
@@ -329,15 +346,21 @@ class SPHRuntime(Phase):
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
                        divv_out,
-                       st["dr_shift"] if self.shifting is not None else _EMPTY2)
+                       st["dr_shift"] if self.shifting is not None else _EMPTY2,
+                       st["a_carried"] if self.carried_kind else _EMPTY2)
         if self.heat is not None:
             st.swap("divv")
+        if self.carried_kind:
+            self.mod.carried_reaction(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0],
+                                      self.length[1], self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"],
+                                      st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
+                                      st["mat"], self.eos_prm, self.mu_mat, self.visc_prm,
+                                      st["e"] if self.energy is not None else _EMPTY1, st["v_wall"], self.carried_kind,
+                                      st["f_react"])
 
     def _correct(self, dt):
         st = self.store
         I.kick(st["v"], st["a"], st["kind"], dt)
-        if "f_couple" in st:
-            I.kick_force(st["v"], st["f_couple"], st["m"], st["kind"], dt)
         if self.energy is not None:
             I.kick_energy(st["e"], st["de"], st["kind"], dt)
 
@@ -401,9 +424,9 @@ class SPHRuntime(Phase):
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
                          "one fused gather loop: acceleration of each fluid particle", self._rates))
-        held = " (+ dt/2 f_couple / m: coupling forces held over the step)" if "f_couple" in self.store else ""
-        out[0].detail += held
-        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}{held}", self._correct))
+        if "f_couple" in self.store:
+            out[0].detail += " (+ dt f_couple / m first: the coupling force's impulse over the whole step)"
+        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
         leave = "particles leaving the domain" if self.leaving == "stop" else "(leaving particles are deleted)"
         out.append(Stage("sph", "check", "blow_up_check", [],
                          f"NaN/inf, density ratio, Mach number, {leave} (run by the loop after each step)"))
@@ -441,7 +464,7 @@ class SPHRuntime(Phase):
                 ("pressure_gradient", self.pressure_gradient.name)]
         used += [(getattr(self, attr).role, getattr(self, attr).name) for attr, _, _ in OPTIONAL_SLOTS
                  if getattr(self, attr) is not None]
-        used += [("wall", m.name) for m in self.wall_models]
+        used += [("wall", m.name) for m in self.wall_models if not getattr(m, "carried", False)]  # carried: the law's
         if self.body_force is not None:
             used.append(("body_force", self.body_force.name))
         if self.periodic is not None:
@@ -483,6 +506,9 @@ class SPHRuntime(Phase):
         numax = float(self.nu.max())
         if numax > 0:
             dt = min(dt, f.viscous * h * h / numax)
+        if self.carried_kind:  # the carried boundary particles' push counts like any other acceleration
+            fl = st["kind"] == 0
+            amax = max(amax, float(np.sqrt(np.max(np.sum((st["a"][fl] + st["a_carried"][fl]) ** 2, axis=1), initial=0.0))))
         if amax > 0:
             dt = min(dt, f.force * math.sqrt(h / amax))
         if ts.max is not None:
@@ -611,6 +637,63 @@ class SPHRuntime(Phase):
         st.remove(self.rows_of(ids))
         st.compact()
         self._version += 1
+
+    def view_resolution(self, set_name):
+        info = next((s for s in self.store.sets if s.name == set_name), None)
+        if info is None or info.kind != "fluid":
+            return None
+        return {"spacing": float(self.cfg.fluids[info.index].fill.spacing), "support": float(self.rc),
+                "period": tuple(float(self.length[k]) if self.per[k] else None for k in range(2))}
+
+    def view_add_boundary(self, set_name, name, x, volume):
+        st = self.store
+        info = next((s for s in st.sets if s.name == set_name), None)
+        if info is None or info.kind != "fluid":
+            raise ValueError(f"boundary particles need a fluid set; {set_name!r} is not one")
+        if not self.carried_kind:
+            raise ValueError("this SPH phase was not prepared for boundary particles: the coupling law must declare "
+                             "boundary_particles = True")
+        if any(s.name == name for s in st.sets):
+            raise ValueError(f"a particle set named {name!r} exists already")
+        if any(s.meta.get("fluid") == set_name for s in st.sets if s.kind == "wall" and s.meta):
+            raise ValueError(f"fluid {set_name!r} has boundary particles already: one boundary-particle coupling per "
+                             "fluid set (put the solids it meets in one solid set)")
+        fi = info.index
+        rho0 = self.rho0[fi]
+        index = len(st.sets)
+        values = {"x": x, "v": 0.0, "rho": rho0, "m": rho0 * volume, "set": index, "mat": fi, "kind": self.carried_kind}
+        if self.energy is not None:
+            values["e"] = self.eos.reference_energy(rho0)
+        if self.smoothing is not None:
+            values["h"] = self.h
+        rows = st.add(x.shape[0], **values)
+        st.sets.append(SetInfo(name, index, "wall", ("x", "v", "m", "id", "rho", "p", "f_react"),
+                               {"model": "carried", "fluid": set_name}))
+        row = np.zeros((1, self.set_prm.shape[1]))
+        row[0, 0] = 0.0  # carried boundary particles: no clamp (a wake's suction is physics)
+        self.set_prm = np.vstack([self.set_prm, row])
+        self.set_prm_rows.append(row[0])
+        self.deleted = np.append(self.deleted, 0)
+        self._version += 1
+        return BoundaryView(self, set_name, name, st["id"][rows].copy())
+
+    def view_boundary_move(self, boundary, x, v, a):
+        st = self.store
+        rows = self.rows_of(boundary.ids)
+        st["x"][rows] = x
+        st["v"][rows] = v
+        st["a_wall"][rows] = a
+
+    def view_boundary_push(self, boundary):
+        st = self.store
+        rows = self._set_rows(boundary.fluid)
+        return st["id"][rows].copy(), st["m"][rows, None] * st["a_carried"][rows]
+
+    def view_boundary_positions(self, boundary):
+        return self.store["x"][self.rows_of(boundary.ids)].copy()
+
+    def view_boundary_reaction(self, boundary):
+        return self.store["f_react"][self.rows_of(boundary.ids)].copy()
 
     def view_force(self, set_name):
         st = self.store

@@ -173,3 +173,26 @@ class AdamiWall(WallModel):
 
     def set_params(self, info):
         return np.array([1.0 if self.params.clamp_negative else 0.0])
+
+
+# ---- boundary particles carried by another phase's bodies (coupling laws) -------------------
+
+
+class CarriedParams(Params):
+    clamp_negative: bool = Field(False, description="keep the pressure at or above the EOS reference pressure")
+
+
+class CarriedWall(AdamiWall):
+    """Adami-type boundary particles that a coupling law places in the fluid and moves with a body of
+    another phase (``ParticleView.add_boundary``): pressure extrapolated with the body's acceleration,
+    p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, no-slip velocity 2 v_w - <v_f>, the pressure
+    work and viscous work of the pair in the fluid's energy equation, and the pair force on the fluid
+    kept apart (``a_carried``, applied over the next step) with its reaction gathered per boundary particle.
+    Not a scene wall model: the SPH phase makes it for coupling laws with ``boundary_particles``."""
+
+    name = "carried"
+    summary = "boundary particles carried by a body of another phase (made by coupling laws)"
+    Params = CarriedParams
+    examples = [{}]
+    #: its pair force on the fluid goes to a_carried, and its reaction is gathered (not a fixed wall's)
+    carried: ClassVar[bool] = True

@@ -1,0 +1,146 @@
+"""The boundary-particle coupling law: rings of SPH boundary particles carried inside each disc."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydantic import Field
+
+from quanta.component import Params
+from quanta.coupling import CouplingLaw
+
+
+def _cross(r, f):
+    return r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]
+
+
+def disc_rings(radius: float, dx: float, depth: float):
+    """Boundary particles filling a disc from its rim down to ``depth`` (or to its centre): rings at radii
+    R - (l + 1/2) dx with round(2 pi r / dx) particles each, every other ring turned by half a gap; a core
+    narrower than dx becomes one particle at the centre.  Returns ``(offsets (k, 2), areas (k,))``: the areas
+    of each ring's annulus shared out, so that they add up to the area filled."""
+    out, areas = [], []
+    layer = 0
+    while layer * dx < depth and radius - layer * dx > 1e-12 * radius:
+        outer, inner = radius - layer * dx, max(radius - (layer + 1) * dx, 0.0)
+        if outer < dx:  # the core: one particle
+            out.append(np.zeros((1, 2)))
+            areas.append(np.array([math.pi * outer * outer]))
+            break
+        r = 0.5 * (outer + inner)
+        n = max(1, round(2.0 * math.pi * r / dx))
+        phi = (np.arange(n) + 0.5 * (layer % 2)) * (2.0 * math.pi / n)
+        out.append(r * np.column_stack([np.cos(phi), np.sin(phi)]))
+        areas.append(np.full(n, math.pi * (outer * outer - inner * inner) / n))
+        layer += 1
+    return np.concatenate(out), np.concatenate(areas)
+
+
+class BoundaryParticleParams(Params):
+    spacing: float | None = Field(None, gt=0, description="spacing of the boundary particles (m); default the fluid's")
+    depth: float = Field(1.0, gt=0, description="how deep the rings reach into each disc, in kernel support radii "
+                                                "of the fluid (-): 1 fills the whole support of a fluid particle "
+                                                "at the rim")
+
+
+class BoundaryParticleCoupling(CouplingLaw):
+    """Fluid-solid coupling through boundary particles carried by the discs (Adami, Hu & Adams 2012, as
+    SPHinXsys and TrixiParticles couple rigid and elastic bodies).
+
+    At set-up each disc of the solid set gets rings of SPH boundary particles from its rim inwards, as deep as
+    the fluid's kernel support.  The fluid phase treats them as its own extrapolated walls: they enter its
+    density sums, their pressure is p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W with a_w the disc's
+    acceleration at the particle (translation, angular acceleration, centripetal), their velocity in the
+    viscous term is the no-slip 2 v_w - <v_f>, and for a gas their pressure and viscous work enter the fluid's
+    energy equation.  Each step the law reads the pair forces of the fluid's last pair loop: their sum on each
+    fluid particle goes to the fluid, their reaction on each boundary particle, summed per disc as force and
+    torque (r x f about its centre), to the disc, both held over the same step; then it moves the boundary
+    particles to where the discs will be at the step's end.
+
+    Resolution limit: a disc narrower than the fluid's kernel support (2 R < support radius) would let fluid
+    on opposite sides see each other through it: refused at set-up.  One boundary-particle coupling per
+    fluid set (put all the discs it meets in one solid set).
+    """
+
+    name = "boundary_particles"
+    summary = "boundary particles carried by the discs, pressure extrapolated with the disc's acceleration (Adami 2012)"
+    Params = BoundaryParticleParams
+    kinds = ("fluid", "solid")
+    energy = "none"
+    boundary_particles = True
+    examples = [{}]
+
+    def cutoff(self, radius_a, radius_b):
+        support = getattr(self, "_support", None)
+        return np.asarray(radius_b) + (support if support is not None else 3.0 * np.asarray(radius_a))
+
+    def setup(self, a, b) -> list[str]:
+        res = a.resolution()
+        if res is None:
+            raise ValueError(f"{a.name!r} is not a fluid set of an SPH phase that can host boundary particles")
+        dx = self.params.spacing or res["spacing"]
+        support = res["support"]
+        self._support = support
+        self._period = res.get("period", (None, None))
+        d = b.data()
+        small = d.radius < 0.5 * support
+        if small.any():
+            raise ValueError(f"{int(small.sum())} disc(s) of {b.name!r} (radius down to {d.radius.min():.4g} m) are "
+                             f"narrower than the fluid's kernel support ({support:.4g} m): the law needs R >= "
+                             f"{0.5 * support:.4g} m (fluid on opposite sides would see each other through the disc); "
+                             "refine the fluid's spacing or use the momentum law")
+        offsets, areas, owner = [], [], []
+        for j in range(d.n):
+            s, area = disc_rings(float(d.radius[j]), dx, self.params.depth * support)
+            c, sn = math.cos(-d.theta[j]), math.sin(-d.theta[j])  # body frame: as placed at theta = 0
+            offsets.append(np.column_stack([c * s[:, 0] - sn * s[:, 1], sn * s[:, 0] + c * s[:, 1]]))
+            areas.append(area)
+            owner.append(np.full(s.shape[0], j))
+        self._offsets = np.concatenate(offsets)
+        self._owner = np.concatenate(owner)
+        self._disc_ids = d.ids.copy()
+        x, v, acc = self._kinematics(d, 0.0)
+        self._boundary = a.add_boundary(f"{b.name}_boundary", x, np.concatenate(areas))
+        self._boundary.move(x, v, acc)
+        return [f"{self._boundary.n} boundary particles of {a.name!r} carried by {d.n} disc(s) of {b.name!r} "
+                f"(spacing {dx:.4g} m, {self.params.depth:g} x the kernel support {support:.4g} m deep), "
+                f"output as set {self._boundary.name!r}"]
+
+    def _kinematics(self, d, dt):
+        """Positions, velocities and accelerations of the boundary particles ``dt`` from the discs' state ``d``."""
+        j = self._owner
+        acc = d.a if d.a is not None else np.zeros_like(d.v)
+        alpha = d.alpha if d.alpha is not None else np.zeros_like(d.omega)
+        th = d.theta[j] + d.omega[j] * dt
+        c, s = np.cos(th), np.sin(th)
+        o = self._offsets
+        r = np.column_stack([c * o[:, 0] - s * o[:, 1], s * o[:, 0] + c * o[:, 1]])
+        x = d.x[j] + d.v[j] * dt + r
+        om = d.omega[j] + alpha[j] * dt
+        perp = np.column_stack([-r[:, 1], r[:, 0]])
+        v = d.v[j] + acc[j] * dt + om[:, None] * perp
+        a = acc[j] + alpha[j, None] * perp - (om * om)[:, None] * r
+        return x, v, a
+
+    def forces(self, a, b, dt):
+        if not np.array_equal(b.ids, self._disc_ids):
+            raise RuntimeError(f"{self.name}: the discs of the solid set changed; the boundary particles follow the "
+                               "discs they were made for")
+        react = self._boundary.reaction()  # the fluid's last pair loop, boundary particles where they were then
+        ids, push = self._boundary.push()
+        fa = push if np.array_equal(ids, a.ids) else self._align(a.ids, ids, push)
+        fb, tb = np.zeros((b.n, 2)), np.zeros(b.n)
+        r = self._boundary.positions() - b.x[self._owner]
+        for axis, period in enumerate(self._period):  # the fluid wraps its particles on a periodic axis
+            if period:
+                r[:, axis] -= period * np.round(r[:, axis] / period)
+        np.add.at(fb, self._owner, react)
+        np.add.at(tb, self._owner, _cross(r, react))
+        x, v, acc = self._kinematics(b, dt)
+        self._boundary.move(x, v, acc)
+        return fa, np.zeros(a.n), fb, tb
+
+    @staticmethod
+    def _align(want, ids, values):
+        order = np.argsort(ids)
+        return values[order][np.searchsorted(ids[order], want)]
