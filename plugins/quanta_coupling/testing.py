@@ -8,7 +8,10 @@
   promise (:attr:`~quanta.coupling.CouplingLaw.energy`);
 * for a law between a fluid and a solid, :func:`check_closed_box`: water in a doubly periodic
   box with one moving, spinning BPM disc, coupled by the law, 1000 steps: the total linear
-  momentum of fluid and disc stays constant to round-off.
+  momentum of fluid and disc stays constant to round-off;
+* for a law that places boundary particles in the fluid (``boundary_particles``: it has no
+  forces without a fluid phase), :func:`check_boundary_pairs` in that box instead of the
+  sample-set checks.
 """
 from __future__ import annotations
 
@@ -69,6 +72,63 @@ def check_closed_box(law, registry=None, steps: int = 1000, spin: float = 40.0) 
     assert np.abs(f).max() > 0, f"{law.name}: no force on the disc in the closed box (the check cannot judge it)"
 
 
+def _closed_box(law, registry, shift=(0.0, 0.0)):
+    from quanta.registry import Registry
+    from quanta.scene import Scene
+    from quanta.simulation import Simulation
+
+    scene = closed_box_scene(law)
+    if any(shift):
+        sx, sy = shift
+        scene["domain"]["box"] = [[sx, L + sx], [sy, L + sy]]
+        scene["fluid"][0]["fill"]["rectangle"] = scene["domain"]["box"]
+        (x0, x1), (y0, y1) = scene["solid"][0]["genesis"]["box"]
+        scene["solid"][0]["genesis"]["box"] = [[x0 + sx, x1 + sx], [y0 + sy, y1 + sy]]
+    registry = registry if registry is not None else Registry()
+    return Simulation(Scene.from_dict(scene, registry=registry, source=f"<{law.name} closed box>"))
+
+
+def check_boundary_pairs(law, registry=None, steps: int = 20) -> None:
+    """For a law that places boundary particles (``boundary_particles``), in the closed box after ``steps``
+    steps: the forces on fluid and disc cancel, the disc's force is the sum of its boundary particles'
+    reactions and its torque the sum of r x f about its centre, no force on a fluid particle farther than the
+    law's cutoff from the disc, and the same forces after translating the whole box."""
+    found = []
+    for shift in ((0.0, 0.0), (0.37, -1.2)):
+        sim = _closed_box(law, registry, shift)
+        sim.phase("bpm").asm.om[:] = 40.0
+        sim.run(max_steps=steps)
+        stage = sim.couplings[0]
+        running = stage.law  # the scene's own instance of the law (set up for this box)
+        a, b = stage.a.data(), stage.b.data()
+        boundary = getattr(running, "_boundary", None)
+        xm, react = (boundary.positions(), boundary.reaction()) if boundary is not None else (None, None)
+        fa, ta, fb, tb = running.forces(a, b, 1e-6)
+        found.append((fa, fb, tb))
+        scale = np.abs(fa).sum() + np.abs(fb).sum()
+        assert scale > 0, f"{law.name}: no coupling force in the closed box (the check cannot judge it)"
+        total = fa.sum(axis=0) + fb.sum(axis=0)
+        assert np.abs(total).max() <= 1e-12 * scale, f"{law.name}: forces do not cancel: sum {total} (scale {scale:.3g})"
+        if boundary is not None:
+            r = xm - b.x[0]
+            assert np.allclose(fb[0], react.sum(axis=0), rtol=1e-12, atol=1e-12 * scale)
+            torque = float(np.sum(r[:, 0] * react[:, 1] - r[:, 1] * react[:, 0]))
+            assert abs(tb[0] - torque) <= 1e-12 * (np.abs(r).max() * np.abs(react).sum()), \
+                f"{law.name}: torque {tb[0]:.6g} is not the sum of r x f about the disc centre ({torque:.6g})"
+        d = np.hypot(*(a.x - b.x[0]).T)
+        cut = np.asarray(running.cutoff(a.radius, b.radius[0]), float)
+        assert np.all(fa[d >= cut] == 0.0), f"{law.name}: force on fluid particles beyond the cutoff"
+    (fa0, fb0, tb0), (fa1, fb1, tb1) = found
+    for u, w, what in ((fb0, fb1, "disc force"), (tb0, tb1, "disc torque")):
+        assert np.abs(u - w).max() <= 1e-6 * (np.abs(u).max() + 1e-300), \
+            f"{law.name}: the {what} changes when the whole box is translated: {u} vs {w}"
+
+
 def check_all(law, registry=None) -> None:
-    generic.check_all(law, registry)
+    if getattr(law, "boundary_particles", False):
+        # a law that works through the fluid phase's own boundary particles has no forces without a phase:
+        # its checks run in the closed box (rotation is not checked: the rings are not symmetric under it)
+        check_boundary_pairs(law, registry)
+    else:
+        generic.check_all(law, registry)
     check_closed_box(law, registry)
