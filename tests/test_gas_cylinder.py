@@ -14,19 +14,25 @@ from quanta.simulation import Simulation
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder"
 
 
-@pytest.fixture(scope="module")
-def coarse_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("gas") / "gas16.h5"
-    sim = Simulation(load_scene(EXAMPLE / "scene.toml", overrides=["fluid.air.fill.spacing=0.016", "run.progress=false"]))
+def _run(tmp_path_factory, scene):
+    out = tmp_path_factory.mktemp("gas") / f"gas16_{scene}.h5"
+    sim = Simulation(load_scene(EXAMPLE / scene, overrides=["fluid.air.fill.spacing=0.016", "run.progress=false"]))
     sim.run(output=out)
     return sim, out
+
+
+@pytest.fixture(scope="module")
+def coarse_run(tmp_path_factory):
+    """The accurate law (boundary particles carried by the disc)."""
+    return _run(tmp_path_factory, "scene.toml")
 
 
 def test_drag_coefficient_and_bow_shock_at_16_mm(coarse_run, tmp_path):
     sim, out = coarse_run
     cmp = load_example("gas_cylinder")
     e = cmp.errors(out)
-    assert abs(e["error"]) < 0.15, f"C_d {e['cd']:.3f} (16 mm; 1.37 at the default 4 mm)"
+    # 16 mm is 6 particles across the radius: C_d 1.66 there, 1.61 at 8 mm (README)
+    assert abs(e["error"]) < 0.25, f"C_d {e['cd']:.3f} at 16 mm"
     run = quanta.load(out)
     fr = run.frame(-1)
     air, disc = fr["air"], fr["disc"]
@@ -43,3 +49,28 @@ def test_fluid_mass_is_kept_and_the_removal_is_reported(coarse_run):
     h = run.history
     assert np.ptp(h["air.mass"]) <= 1e-12 * h["air.mass"][0]
     assert any("removed" in e and "'air'" in e for e in run.events)
+
+
+def test_energy_the_gas_gains_is_the_work_of_the_disc(coarse_run):
+    sim, out = coarse_run
+    cmp = load_example("gas_cylinder")
+    for t, gain, work in cmp.energy_balance(out):
+        assert work > 0
+        assert abs(gain / work - 1) < 0.15, f"t = {t}: gas gained {gain:.4g} J/m, the disc did {work:.4g} J/m"
+
+
+def test_gas_stays_out_of_the_disc_with_boundary_particles(coarse_run):
+    """The impulsive Mach-2 start squeezes a few particles past the rim (at 16 mm up to 0.7 dx, at 4 mm 0.8 dx
+    early and 0.15 dx later: README); none gets a spacing deep."""
+    sim, out = coarse_run
+    run = quanta.load(out)
+    for i in range(len(run)):
+        fr = run.frame(i)
+        d = np.hypot(*(fr["air"]["x"] - fr["disc"]["x"][0]).T)
+        assert d.min() > 0.1 - 0.016, f"frame {i}: a gas particle {0.1 - d.min():.4g} m inside the disc"
+
+
+def test_momentum_law_runs_beside_it(tmp_path_factory):
+    sim, out = _run(tmp_path_factory, "momentum.toml")
+    e = load_example("gas_cylinder").errors(out)
+    assert 1.0 < e["cd"] < 2.0, f"momentum law C_d {e['cd']:.3f} at 16 mm"

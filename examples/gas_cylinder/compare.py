@@ -2,13 +2,17 @@
 
     quanta run examples/gas_cylinder/scene.toml -o gas_cylinder.h5       # dx = 4 mm, 28 125 particles
     python examples/gas_cylinder/compare.py gas_cylinder.h5              # C_d, plot gas_cylinder.png
-    python examples/gas_cylinder/compare.py --resolutions                # dx = 8 and 4 mm, run times
+    python examples/gas_cylinder/compare.py --resolutions                # both laws at dx = 16, 8, 4 mm, run times
+
+scene.toml couples disc and gas by boundary particles carried in the disc (the accurate law),
+momentum.toml by the paper's momentum law (eqs. 4-6).
 
 C_d = F / (0.5 rho v^2 2R) per metre of thickness, from the run's history: the time integral
 of the coupling force on the disc (``disc.coupling_impulse_x``, exact, where a sampled force is
 not), differenced over a window.  The window is 1 to 2.5 diameters of travel: the bow shock
-has formed by then (it stands off about 0.3 R ahead of the disc at this Mach number) and the
-disc is still more than 2 diameters from the far wall.  The measured value at this Mach number
+has formed by then (its steady stand-off at this Mach number is about R, Billig's correlation
+0.386 R exp(4.67 / M^2), so the flow is still settling in the window) and the disc is still
+more than 2 diameters from the far wall.  The measured value at this Mach number
 is uncertain: the reference file (Gowen & Perkins 1953, NACA TN 2960) verifies C_d = 2.1 near
 M = 1 and 1.34 at M = 2.9; between them, the monotone trend gives about 1.35-1.45 at M = 2-2.5
 (marked UNVERIFIED there).  We compare with 1.40 and show the band; the modified-Newtonian
@@ -26,6 +30,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scene.toml"
+SCENES = {"boundary_particles": SCENE, "momentum": HERE / "momentum.toml"}
 V, R, RHO, P, GAMMA = 729.7, 0.1, 1.2, 101325.0, 1.4
 C = math.sqrt(GAMMA * P / RHO)
 MACH = V / C
@@ -61,6 +66,25 @@ def errors(run_file) -> dict:
     return {"cd": cd, "error": cd / EXPECTED - 1.0}
 
 
+def energy_balance(run_file):
+    """(time, gas energy gained (J/m), work done on the gas by the disc (J/m)) at each frame after t = 0:
+    sum m (e + v^2 / 2) of the gas against V times the impulse the gas gave the disc."""
+    import quanta
+
+    run = quanta.load(run_file)
+    h = run.history
+    t, j = np.asarray(h["time"]), np.asarray(h["disc.coupling_impulse_x"])
+    rows, e0 = [], None
+    for i in range(len(run)):
+        air = run.frame(i)["air"]
+        e = float(np.sum(air["m"] * (air["e"] + 0.5 * np.sum(air["v"] ** 2, axis=1))))
+        if e0 is None:
+            e0 = e
+            continue
+        rows.append((run.times[i], e - e0, -V * float(np.interp(run.times[i], t, j))))
+    return rows
+
+
 def report(run_file) -> bool:
     _, cd_t, cd = drag(run_file)
     print(f"{run_file}: Mach {MACH:.3f} (c = {C:.1f} m/s); window {WINDOW[0] * 1e3:.3f}-{WINDOW[1] * 1e3:.3f} ms "
@@ -70,6 +94,9 @@ def report(run_file) -> bool:
         return False
     print(f"  C_d = {cd:.3f} over the window; measured trend {EXPECTED:.2f} ({BAND[0]:.2f}-{BAND[1]:.2f}): "
           f"{cd / EXPECTED - 1:+.1%}; modified-Newtonian forebody (lower bound) {newtonian(MACH):.3f}")
+    for t, gain, work in energy_balance(run_file):
+        print(f"  t = {t * 1e3:.3f} ms: gas energy gained {gain:.4g} J/m, work of the disc on it {work:.4g} J/m "
+              f"({gain / work - 1:+.2%})")
     return True
 
 
@@ -89,7 +116,8 @@ def plot(run_files, out_png):
         tm, cd_t, cd = drag(f)
         k = max(1, len(cd_t) // 40)  # impulse differenced over about 40 intervals
         run = quanta.load(f)
-        label = f"{run.frame(0)['air']['x'].shape[0]} SPH particles: C_d = {cd:.2f} in the window"
+        law = "momentum law" if "momentum" in str(f) else "boundary particles"
+        label = f"{law}, {run.frame(0)['air']['x'].shape[0]} SPH particles: C_d = {cd:.2f} in the window"
         n = (len(cd_t) // k) * k
         ax.plot(tm[:n].reshape(-1, k).mean(axis=1) * 1e3, cd_t[:n].reshape(-1, k).mean(axis=1), label=label)
     ax.axvspan(WINDOW[0] * 1e3, WINDOW[1] * 1e3, color="0.9", label="window: 1-2.5 D of travel")
@@ -99,7 +127,7 @@ def plot(run_files, out_png):
     ax.set_ylabel("C_d")
     ax.set_ylim(0, 4)
     ax.legend(fontsize=7)
-    ax.set_title(f"disc R = {R} m at {V} m/s (Mach {MACH:.2f}) in air, paper's momentum coupling")
+    ax.set_title(f"disc R = {R} m at {V} m/s (Mach {MACH:.2f}) in air")
     for a, i in zip(axes[1:], frames):
         fr = first.frame(i)
         air, disc = fr["air"], fr["disc"]
@@ -115,22 +143,28 @@ def plot(run_files, out_png):
     return out_png
 
 
-def resolutions(outdir: Path, spacings=(8.0e-3, 4.0e-3)):
+def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3)):
     from quanta.bench.study import Case, run_study
 
-    cases = [Case(f"dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"], {"dx": dx}) for dx in spacings]
-    done = run_study(SCENE, cases, outdir, errors=errors)
+    done = []
+    for law, scene in SCENES.items():
+        cases = [Case(f"{law}-dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"], {"dx": dx, "law": law})
+                 for dx in spacings]
+        done += run_study(scene, cases, outdir, errors=errors)
     print()
-    print(f"{'dx (mm)':>8} {'particles':>9} {'steps':>6} {'wall (s)':>9} {'C_d':>7} {'vs 1.40':>8}")
+    print(f"{'law':>18} {'dx (mm)':>8} {'particles':>9} {'steps':>6} {'wall (s)':>9} {'C_d':>7} {'vs 1.40':>8}")
     for o in done:
+        head = f"{o.case.meta['law']:>18} {o.case.meta['dx'] * 1e3:8.3g} {o.particles:9d} {o.steps:6d} {o.wall:9.1f}"
         if not o.stable:
-            print(f"{o.case.meta['dx'] * 1e3:8.3g} {o.particles:9d} {o.steps:6d} {o.wall:9.1f}  {o.message}")
+            print(f"{head}  {o.message}")
             continue
-        print(f"{o.case.meta['dx'] * 1e3:8.3g} {o.particles:9d} {o.steps:6d} {o.wall:9.1f} {o.errors['cd']:7.3f} "
-              f"{o.errors['error']:+8.1%}")
-    good = [o.path for o in done if o.stable]
-    if good:
-        print(f"wrote {plot(good[::-1], outdir / 'gas_cylinder.png')}")
+        print(f"{head} {o.errors['cd']:7.3f} {o.errors['error']:+8.1%}")
+    finest = {}
+    for o in done:
+        if o.stable:
+            finest[o.case.meta["law"]] = o.path
+    if finest:
+        print(f"wrote {plot(list(finest.values()), outdir / 'gas_cylinder.png')}")
     return done
 
 
@@ -138,7 +172,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="*", help="run files of examples/gas_cylinder/scene.toml (the first is pictured)")
     ap.add_argument("-o", "--output", help="PNG to write (default: next to the first run file)")
-    ap.add_argument("--resolutions", action="store_true", help="run dx = 8 and 4 mm; C_d and run times")
+    ap.add_argument("--resolutions", action="store_true", help="both laws at dx = 16, 8 and 4 mm; C_d and run times")
     ap.add_argument("--outdir", default="gas_cylinder_runs", help="where --resolutions puts its runs")
     args = ap.parse_args(argv)
     if args.resolutions:

@@ -41,6 +41,9 @@ class BoundaryParticleParams(Params):
     depth: float = Field(1.0, gt=0, description="how deep the rings reach into each disc, in kernel support radii "
                                                 "of the fluid (-): 1 fills the whole support of a fluid particle "
                                                 "at the rim")
+    no_slip: bool = Field(True, description="in the viscous terms the boundary particles show the fluid the no-slip "
+                                            "velocity 2 v_w - <v_f>; false: their own velocity (an inviscid fluid "
+                                            "whose only viscosity is artificial)")
 
 
 class BoundaryParticleCoupling(CouplingLaw):
@@ -100,7 +103,7 @@ class BoundaryParticleCoupling(CouplingLaw):
         self._owner = np.concatenate(owner)
         self._disc_ids = d.ids.copy()
         x, v, acc = self._kinematics(d, 0.0)
-        self._boundary = a.add_boundary(f"{b.name}_boundary", x, np.concatenate(areas))
+        self._boundary = a.add_boundary(f"{b.name}_boundary", x, np.concatenate(areas), self.params.no_slip)
         self._boundary.move(x, v, acc)
         return [f"{self._boundary.n} boundary particles of {a.name!r} carried by {d.n} disc(s) of {b.name!r} "
                 f"(spacing {dx:.4g} m, {self.params.depth:g} x the kernel support {support:.4g} m deep), "

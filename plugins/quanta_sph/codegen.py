@@ -102,7 +102,7 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
             sry = 0.0
             svx = 0.0
             svy = 0.0
-{NEIGHBOURS}                        if kind[ib] != 0:
+{SE_INIT}{NEIGHBOURS}                        if kind[ib] != 0:
                             continue
                         w = kernel_W(math.sqrt(r2), hp)
                         sw += w
@@ -111,15 +111,13 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
                         sry += rho[ib] * ry * w
                         svx += v[ib, 0] * w
                         svy += v[ib, 1] * w
-            if sw > 0.0:
+{SE_ADD}            if sw > 0.0:
 {PW}
-                if set_prm[setx[ia]][0] > 0.5:  # clamp: no suction below the reference pressure
+{SE_SET}                if set_prm[setx[ia]][0] > 0.5:  # clamp: no suction below the reference pressure
                     pw = max(pw, eos_pressure(eos_prm[mat[ia]][0], {EA}, eos_prm[mat[ia]]))
                 p[ia] = pw
                 rho[ia] = eos_density(pw, {EA}, eos_prm[mat[ia]])
-                vt[ia, 0] = 2.0 * v[ia, 0] - svx / sw
-                vt[ia, 1] = 2.0 * v[ia, 1] - svy / sw
-            else:
+{VT}            else:
                 vt[ia, 0] = v[ia, 0]
                 vt[ia, 1] = v[ia, 1]
 '''
@@ -470,7 +468,20 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     if any(m.extrapolates for m in wall_models):
         pw = ("                pw = (sp + (gx - aw[ia, 0]) * srx + (gy - aw[ia, 1]) * sry) / sw\n" if carried
               else "                pw = (sp + gx * srx + gy * sry) / sw\n")
+        vt = old_vt = ("                vt[ia, 0] = 2.0 * v[ia, 0] - svx / sw\n"
+                       "                vt[ia, 1] = 2.0 * v[ia, 1] - svy / sw\n")
+        if carried:  # carried boundary particles of an inviscid fluid show it their own velocity (set_prm[1] = 0)
+            vt = ("                if ka == " + str(carried[0]) + " and set_prm[setx[ia]][1] < 0.5:\n"
+                  "                    vt[ia, 0] = v[ia, 0]\n                    vt[ia, 1] = v[ia, 1]\n"
+                  "                else:\n" + "".join("    " + line + "\n" for line in old_vt.splitlines()))
         source = (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity).replace("{PW}\n", pw)
+                  .replace("{VT}", vt)
+                  # a gas's carried boundary particles take the energy of the gas around them too: their density
+                  # (in the gas's density sums) is rho(p_w, e_w), not that of the reference energy
+                  .replace("{SE_INIT}", "            se = 0.0\n" if carried and energy is not None else "")
+                  .replace("{SE_ADD}", "                        se += e[ib] * w\n" if carried and energy is not None else "")
+                  .replace("{SE_SET}", f"                if ka == {carried[0]}:\n                    e[ia] = se / sw\n"
+                           if carried and energy is not None else "")
                   .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
     if not rate or getattr(density.params, "shepard_every", 0):
         source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source

@@ -42,6 +42,7 @@ FIELDS = {
     "a_wall": FieldSpec("a_wall", (2,), np.float64, "acceleration of carried boundary particles (m/s^2)"),
     "a_carried": FieldSpec("a_carried", (2,), np.float64, "acceleration from carried boundary particles, applied "
                                                           "over the next step (m/s^2)"),
+    "vol": FieldSpec("vol", (), np.float64, "area of a carried boundary particle (m^2 per m of thickness)"),
     "f_react": FieldSpec("f_react", (2,), np.float64, "force of the fluid on a carried boundary particle (N/m)"),
 }
 #: optional [sph] slots: runtime attribute, slot key, what is left out without it
@@ -166,7 +167,7 @@ class SPHRuntime(Phase):
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
         if self.carried_kind:
-            for name in ("a_wall", "a_carried", "f_react"):
+            for name in ("a_wall", "a_carried", "f_react", "vol"):
                 st.add_field(FIELDS[name])
         self.set_prm_rows = []
         i0 = 0
@@ -325,6 +326,9 @@ class SPHRuntime(Phase):
                                   st["e"] if self.energy is not None else _EMPTY1, st["kind"], st["mat"], st["set"],
                                   self.set_prm, self.extrap,
                                   self.eos_prm, self.bf_prm, st["v_wall"], st["a_wall"] if self.carried_kind else _EMPTY2)
+        if self.carried_kind:  # a carried boundary particle keeps its area: its mass follows its density
+            c = st["kind"] == self.carried_kind
+            st["m"][c] = st["rho"][c] * st["vol"][c]
 
     def _rates(self, dt=0.0):
         st = self.store
@@ -486,7 +490,7 @@ class SPHRuntime(Phase):
             # (p_a sum V_b grad W) pull the fluid onto the wall in proportion to p
             if not self._wall_mass_set:  # once: m = rho0 dx^2 until here
                 st = self.store
-                wall = self.extrap[st["kind"]] == 1
+                wall = (self.extrap[st["kind"]] == 1) & (st["kind"] != self.carried_kind)
                 st["m"][wall] *= st["rho"][wall] / self.rho0[st["mat"][wall]]
                 self._wall_mass_set = True
         if not self.summation:
@@ -645,7 +649,7 @@ class SPHRuntime(Phase):
         return {"spacing": float(self.cfg.fluids[info.index].fill.spacing), "support": float(self.rc),
                 "period": tuple(float(self.length[k]) if self.per[k] else None for k in range(2))}
 
-    def view_add_boundary(self, set_name, name, x, volume):
+    def view_add_boundary(self, set_name, name, x, volume, no_slip=True):
         st = self.store
         info = next((s for s in st.sets if s.name == set_name), None)
         if info is None or info.kind != "fluid":
@@ -661,7 +665,8 @@ class SPHRuntime(Phase):
         fi = info.index
         rho0 = self.rho0[fi]
         index = len(st.sets)
-        values = {"x": x, "v": 0.0, "rho": rho0, "m": rho0 * volume, "set": index, "mat": fi, "kind": self.carried_kind}
+        values = {"x": x, "v": 0.0, "rho": rho0, "m": rho0 * volume, "vol": volume, "set": index, "mat": fi,
+                  "kind": self.carried_kind}
         if self.energy is not None:
             values["e"] = self.eos.reference_energy(rho0)
         if self.smoothing is not None:
@@ -669,9 +674,11 @@ class SPHRuntime(Phase):
         rows = st.add(x.shape[0], **values)
         st.sets.append(SetInfo(name, index, "wall", ("x", "v", "m", "id", "rho", "p", "f_react"),
                                {"model": "carried", "fluid": set_name}))
-        row = np.zeros((1, self.set_prm.shape[1]))
+        width = max(2, self.set_prm.shape[1])
+        row = np.zeros((1, width))
         row[0, 0] = 0.0  # carried boundary particles: no clamp (a wake's suction is physics)
-        self.set_prm = np.vstack([self.set_prm, row])
+        row[0, 1] = 1.0 if no_slip else 0.0
+        self.set_prm = np.vstack([np.pad(self.set_prm, ((0, 0), (0, width - self.set_prm.shape[1]))), row])
         self.set_prm_rows.append(row[0])
         self.deleted = np.append(self.deleted, 0)
         self._version += 1

@@ -1,0 +1,49 @@
+"""Rest and buoyancy with the boundary-particle coupling law (examples/buoyancy), coarse."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import quanta
+from conftest import load_example
+from quanta.errors import SceneError
+from quanta.scene import load_scene
+from quanta.simulation import Simulation
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "buoyancy"
+
+
+@pytest.fixture(scope="module")
+def fixed_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("buoyancy") / "fixed5.h5"
+    sim = Simulation(load_scene(EXAMPLE / "scene.toml", overrides=["fluid.water.fill.spacing=0.01", "run.progress=false"]))
+    sim.run(output=out)
+    return sim, out
+
+
+def test_archimedes_force_at_r_over_dx_5(fixed_run):
+    sim, out = fixed_run
+    e = load_example("buoyancy").errors(out)
+    assert abs(e["error"]) < 0.03, f"F_y = {e['force']:.3f} N/m, {e['error']:+.2%} from rho0 g pi R^2 at R/dx = 5"
+
+
+def test_boundary_particles_are_an_output_set_and_balance_the_disc_force(fixed_run):
+    sim, out = fixed_run
+    run = quanta.load(out)
+    fr = run.frame(-1)
+    b = fr["disc_boundary"]
+    assert b["x"].shape[0] > 0 and "p" in b and "f_react" in b
+    r = np.hypot(*(b["x"] - fr["disc"]["x"][0]).T)
+    assert r.max() < 0.05 and r.min() >= 0.0
+    assert any("boundary particles" in e for e in run.events)
+    # nothing of the water inside the disc
+    assert np.hypot(*(fr["water"]["x"] - fr["disc"]["x"][0]).T).min() > 0.05 - 0.25 * 0.01
+
+
+def test_a_disc_below_the_resolution_limit_is_refused(tmp_path):
+    with pytest.raises(SceneError) as err:
+        Simulation(load_scene(EXAMPLE / "scene.toml", overrides=["fluid.water.fill.spacing=0.03", "wall.tank.layers=1", "run.progress=false"]))
+    text = str(err.value)
+    assert "coupling[0].between" in text and "kernel support" in text and "R >=" in text
