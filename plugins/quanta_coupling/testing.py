@@ -52,15 +52,11 @@ def _momentum(sim):
 
 def check_closed_box(law, registry=None, steps: int = 1000, spin: float = 40.0) -> None:
     """Total linear momentum of water + a moving, spinning disc conserved to round-off over ``steps``."""
-    from quanta.registry import Registry
-    from quanta.scene import Scene
-    from quanta.simulation import Simulation
     from quanta.triggers import EverySteps
 
     if tuple(law.kinds) != ("fluid", "solid"):
         return
-    registry = registry if registry is not None else Registry()
-    sim = Simulation(Scene.from_dict(closed_box_scene(law), registry=registry, source=f"<{law.name} closed box>"))
+    sim = _closed_box(law, registry)
     sim.phase("bpm").asm.om[:] = spin  # rad/s
     rows = []
     sim.run(max_steps=steps, observers=[(EverySteps(10), lambda s: rows.append(_momentum(s)))])
@@ -73,6 +69,7 @@ def check_closed_box(law, registry=None, steps: int = 1000, spin: float = 40.0) 
 
 
 def _closed_box(law, registry, shift=(0.0, 0.0)):
+    """The simulation of :func:`closed_box_scene`, the whole box translated by ``shift`` (m)."""
     from quanta.registry import Registry
     from quanta.scene import Scene
     from quanta.simulation import Simulation
