@@ -369,6 +369,41 @@ def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
             fr[ib, 1] = fry
 '''
 
+ZONE_GATHER = '''
+@njit(parallel=True, fastmath=True, cache=True)
+def zone_gather(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, lo, inv_cell, x, v, rho, e, m, kind, mat, zone,
+                rows, xg, out):
+    """Open-boundary zones: Shepard-normalised fluid values at the points xg[k] mirrored from zone particle
+    rows[k], from fluid particles of its material outside every zone: out[k] = (sum V W, rho, vx, vy, e)."""
+    for k in prange(rows.shape[0]):
+        ia = rows[k]
+        if ia >= 0:  # (the gather loop's indentation)
+            xa = xg[k, 0]
+            ya = xg[k, 1]
+            cx = min(max(int(math.floor((xa - lo[0]) * inv_cell[0])), 0), ncx - 1)
+            cy = min(max(int(math.floor((ya - lo[1]) * inv_cell[1])), 0), ncy - 1)
+            mata = mat[ia]
+            sw = 0.0
+            sr = 0.0
+            svx = 0.0
+            svy = 0.0
+            se = 0.0
+{NEIGHBOURS}                        if kind[ib] != 0 or zone[ib] != 0 or mat[ib] != mata:
+                            continue
+                        w = kernel_W(math.sqrt(r2), hp) * m[ib] / rho[ib]
+                        sw += w
+                        sr += rho[ib] * w
+                        svx += v[ib, 0] * w
+                        svy += v[ib, 1] * w
+                        se += {EB} * w
+            out[k, 0] = sw
+            if sw > 0.0:
+                out[k, 1] = sr / sw
+                out[k, 2] = svx / sw
+                out[k, 3] = svy / sw
+                out[k, 4] = se / sw
+'''
+
 BODY = '''\
                 bx, by = body_accel(xa, ya, bf_prm)
                 axs += bx
@@ -383,11 +418,12 @@ RATES_TAIL = '''\
 
 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
-             heat=None, shifting=None, variable_h=False, *, pressure_gradient, diffusion=None) -> tuple[str, list]:
+             heat=None, shifting=None, variable_h=False, *, pressure_gradient, diffusion=None,
+             zones=False) -> tuple[str, list]:
     """Source of the module for these components; returns ``(source, classes it depends on)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
-    ``body_force``: a body-force component, or None for none.
+    ``body_force``: a body-force component, or None for none; ``zones``: add the open-boundary gather.
     """
     imports = []
     deps = []
@@ -483,6 +519,8 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
                   .replace("{SE_SET}", f"                if ka == {carried[0]}:\n                    e[ia] = se / sw\n"
                            if carried and energy is not None else "")
                   .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
+    if zones:
+        source = ZONE_GATHER.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     if not rate or getattr(density.params, "shepard_every", 0):
         source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")

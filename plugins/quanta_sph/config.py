@@ -6,6 +6,7 @@ overlaps and lattice/period mismatches are reported before anything runs.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Annotated, Any, Literal
 
@@ -111,6 +112,19 @@ class WallConfig(Params):
         return self
 
 
+class OpenBoundaryConfig(Params):
+    """``[[open_boundary]]``: an inflow or outflow zone along one side of the domain box."""
+
+    name: str = Field(min_length=1, description="name used in the history and messages")
+    side: Literal["left", "right", "bottom", "top"] = Field(description="the side of [domain].box it lies along")
+    model: dict[str, Any] = Field(description='open-boundary component, e.g. {name = "velocity_inlet", velocity = [1, 0]}')
+    length: float | None = Field(None, gt=0, description="depth of the zone (m), a whole number of spacings, at least the "
+                                                          "kernel support; default the support rounded up to whole spacings")
+    span: Pair | None = Field(None, description="its extent along the side (m); default the whole box side on a periodic "
+                                                "axis, else the fluid's fill rectangle's")
+    fluid: str | None = Field(None, description="the fluid that flows through it; default the first")
+
+
 class SPHTimeStep(Params):
     """``[sph].time_step``: the safety factors of the SPH phase's adaptive step (the core
     ``[time_step]`` keeps ``fixed`` and ``max``, which bound every phase)."""
@@ -180,6 +194,8 @@ class SPHConfig:
     fluid_v: list[np.ndarray] = field(default_factory=list)     # initial velocities (n, 2)
     fluid_rho: list[np.ndarray] = field(default_factory=list)   # initial densities (n,)
     fluid_e: list[np.ndarray] = field(default_factory=list)     # initial specific internal energies (n,)
+    zones: list = field(default_factory=list)                    # open boundaries (quanta_sph.zones.ZoneGeometry)
+    fluid_zone: list[np.ndarray] = field(default_factory=list)  # per fluid particle: 0, or its zone's index + 1
 
     @property
     def spacing(self) -> float:
@@ -235,10 +251,22 @@ def validate_sph(sub: dict, core, registry, file: str):
         problems += p
         walls_cfg.append((i, w, model))
 
+    zones_cfg: list[tuple[int, OpenBoundaryConfig, Any]] = []
+    raw_zones, p = list_of_tables(sub.get("open_boundary", []), "open_boundary", file)
+    problems += p
+    for i, raw in enumerate(raw_zones):
+        z, p = validate_model(raw, OpenBoundaryConfig, f"open_boundary[{i}]", file)
+        problems += p
+        if z is None:
+            continue
+        model, p = validate_slot(z.model, "open_boundary", f"open_boundary[{i}].model", registry, file)
+        problems += p
+        zones_cfg.append((i, z, model))
+
     # ---- cross checks -------------------------------------------------------------
-    names = [f.name for f in fluids] + [w.name for _, w, _ in walls_cfg]
+    names = [f.name for f in fluids] + [w.name for _, w, _ in walls_cfg] + [z.name for _, z, _ in zones_cfg]
     for n in sorted({n for n in names if names.count(n) > 1}):
-        problems.append(Problem(file, "fluid/wall name", n, "particle set names must be unique"))
+        problems.append(Problem(file, "fluid/wall/open_boundary name", n, "particle set and zone names must be unique"))
     visc = components.get("viscosity")
     if table is not None and (visc is None or not getattr(visc, "uses_nu", True)):
         for i, f in enumerate(fluids):
@@ -276,6 +304,17 @@ def validate_sph(sub: dict, core, registry, file: str):
         if w.fluid is not None and w.fluid not in [f.name for f in fluids]:
             problems.append(Problem(file, f"wall[{i}].fluid", w.fluid,
                                     f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
+    for i, z, model in zones_cfg:
+        if z.fluid is not None and z.fluid not in [f.name for f in fluids]:
+            problems.append(Problem(file, f"open_boundary[{i}].fluid", z.fluid,
+                                    f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
+        if model is None:
+            continue
+        for req, why in model.requires.items():
+            table_name, slot = req.split(".")
+            if table is not None and components.get(slot) is None:
+                problems.append(Problem(file, f"open_boundary[{i}].model.name", model.name,
+                                        f"{model.name!r} needs [{table_name}] {slot} to be set: {why}"))
     if core is None or table is None or not fluid_ok or not fluids:
         return None, problems
 
@@ -364,6 +403,14 @@ def validate_sph(sub: dict, core, registry, file: str):
                                             f"{int(close.sum())} of its {len(d)} particles lie on particles of wall "
                                             f"{wa.name!r} (closer than half a spacing): the wall would count twice "
                                             "there; remove one of the two or trim them where they meet"))
+    zones, p = _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file)
+    problems += p
+    fluid_zone = [np.zeros(len(xs), np.int32) for xs in fluid_x]
+    for zg in zones:  # the zones' own lattices join their fluid, marked with the zone
+        pts = zg.lattice()
+        fluid_x[zg.fluid_index] = np.vstack([fluid_x[zg.fluid_index], pts])
+        fluid_zone[zg.fluid_index] = np.concatenate([fluid_zone[zg.fluid_index], np.full(len(pts), zg.index + 1, np.int32)])
+
     # ---- initial fields -------------------------------------------------------------
     from quanta.expressions import ExpressionError, evaluate
 
@@ -449,4 +496,115 @@ def validate_sph(sub: dict, core, registry, file: str):
 
     if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
         return None, problems
-    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e), problems
+    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone), problems
+
+
+def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
+    """The open boundaries' geometry, checked against the box, the fluids, the walls and each other."""
+    from .zones import ZoneGeometry
+
+    problems: list[Problem] = []
+    out: list = []
+    if not zones_cfg:
+        return out, problems
+    box = core.domain.box
+    per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
+    dx = fluids[0].fill.spacing
+    kernel = components.get("kernel")
+    rc = kernel.support * table.h_over_dx * dx if kernel is not None else 0.0
+    tol = 1e-9 * max(box[0][1] - box[0][0], box[1][1] - box[1][0])
+    names = [f.name for f in fluids]
+    eos = components.get("eos")
+    for i, z, model in zones_cfg:
+        key = f"open_boundary[{i}]"
+        axis = 0 if z.side in ("left", "right") else 1
+        ta = 1 - axis
+        if per[axis]:
+            problems.append(Problem(file, f"{key}.side", z.side,
+                                    f"[domain] is periodic along {'xy'[axis]}: an open boundary needs a non-periodic side "
+                                    f"(drop {'xy'[axis]!r} from [domain].periodic, or use the {'bottom/top' if axis == 0 else 'left/right'} sides)"))
+            continue
+        lo, hi = box[axis]
+        inward = 1.0 if z.side in ("left", "bottom") else -1.0
+        edge = lo if inward > 0 else hi
+        minimum = math.ceil(rc / dx - 1e-9) * dx
+        length = z.length if z.length is not None else minimum
+        k = length / dx
+        if abs(k - round(k)) > 1e-6 * max(1.0, k):
+            problems.append(Problem(file, f"{key}.length", z.length,
+                                    f"must be a whole number of spacings dx = {dx:g} m (it is {k:.4f}); e.g. {minimum:g}"))
+            continue
+        if length < rc - tol:
+            problems.append(Problem(file, f"{key}.length", z.length,
+                                    f"thinner than the kernel support radius {rc:g} m (support x h_over_dx x dx): a "
+                                    f"fluid particle at the interface would see past the zone; at least {minimum:g} m"))
+            continue
+        fi = names.index(z.fluid) if z.fluid in names else 0
+        if z.span is not None:
+            span = tuple(z.span)
+        elif per[ta]:
+            span = tuple(box[ta])
+        else:
+            fill = fluids[fi].fill
+            span = tuple(fill.rectangle[ta]) if fill.rectangle is not None else (
+                fill.circle.centre[ta] - fill.circle.radius, fill.circle.centre[ta] + fill.circle.radius)
+        if not (span[0] < span[1]) or span[0] < box[ta][0] - tol or span[1] > box[ta][1] + tol:
+            problems.append(Problem(file, f"{key}.span", list(span),
+                                    f"must be an increasing pair inside [domain].box along {'xy'[ta]} {list(box[ta])}"))
+            continue
+        kk = (span[1] - span[0]) / dx
+        if abs(kk - round(kk)) > 1e-6 * max(1.0, kk) or (per[ta] and tuple(span) != tuple(box[ta])):
+            problems.append(Problem(file, f"{key}.span", list(span),
+                                    f"must be a whole number of spacings dx = {dx:g} m (it is {kk:.4f})"
+                                    + (", and the whole box side along a periodic axis" if per[ta] else "")))
+            continue
+        normal = np.zeros(2)
+        normal[axis] = inward
+        geo = ZoneGeometry(z.name, len(out), model, fi, axis, normal, edge, length, span, dx)
+        if model is not None and eos is not None:
+            if model.needs_energy and not eos.needs_energy:
+                problems.append(Problem(file, f"{key}.model.name", model.name,
+                                        f"{model.name!r} is for a gas (an EOS of density and energy, e.g. ideal_gas); "
+                                        f"the EOS is {eos.name!r}: use velocity_inlet / pressure_outlet"))
+                continue
+            pts = geo.interface_points()
+            prm = eos.material_params(fluids[fi].rho0)
+            for sub_key, msg in model.problems(normal, pts[:, 0], pts[:, 1], prm, eos, fluids[fi].rho0):
+                problems.append(Problem(file, f"{key}.model.{sub_key}", model.params.model_dump().get(sub_key), msg))
+        # room: the mirrored points reach L past the interface, and their support rc further
+        other = [g for g in out if g.axis == axis and g.normal[axis] == -inward]
+        free = (hi - lo) - length - sum(g.length for g in other)
+        if free < length + rc - tol:
+            problems.append(Problem(file, f"{key}.length", length,
+                                    f"the domain has no room for the zones along {'xy'[axis]}: {free:g} m between the "
+                                    f"interfaces, at least the zone depth + the kernel support = {length + rc:g} m needed "
+                                    "(the zone's values come from points mirrored up to one depth into the domain)"))
+        rect = geo.rectangle()
+        for g in out:
+            r2 = g.rectangle()
+            if all(rect[a][0] < r2[a][1] - tol and r2[a][0] < rect[a][1] - tol for a in range(2)):
+                problems.append(Problem(file, f"{key}.side", z.side,
+                                        f"zone {z.name!r} ({_span_text(rect)}) overlaps zone {g.name!r} "
+                                        f"({_span_text(r2)}); zones may not overlap (shorten a span)"))
+        inside = _in_rect(fluid_x[fi], rect, tol)
+        if inside.any():
+            problems.append(Problem(file, f"fluid[{fi}].fill", fluids[fi].fill.model_dump(exclude_none=True),
+                                    f"{int(inside.sum())} of its particles lie in open boundary {z.name!r} "
+                                    f"({_span_text(rect)}): the zone fills itself; end the fluid where the zone begins"))
+        for j, ws in enumerate(walls):
+            hit = _in_rect(ws.x, rect, tol)
+            if hit.any():
+                problems.append(Problem(file, f"{key}.span", list(span),
+                                        f"zone {z.name!r} ({_span_text(rect)}) overlaps wall {ws.config.name!r} "
+                                        f"({int(hit.sum())} wall particles inside): give a span that ends at the wall surfaces"))
+        out.append(geo)
+    return out, problems
+
+
+def _in_rect(x, rect, tol):
+    return ((x[:, 0] > rect[0][0] + tol) & (x[:, 0] < rect[0][1] - tol) &
+            (x[:, 1] > rect[1][0] + tol) & (x[:, 1] < rect[1][1] - tol))
+
+
+def _span_text(rect):
+    return f"x {rect[0][0]:g}..{rect[0][1]:g}, y {rect[1][0]:g}..{rect[1][1]:g} m"

@@ -13,13 +13,14 @@ from .phase import SPHPhase
 from .pressure import ColagrossiLandrini, HuAdams, Symmetric
 from .viscosity import XSPH, Artificial, Laminar, Shifting
 from .walls import AdamiWall, FreeSlipWall, MorrisWall, RepulsiveWall
+from .zones import COMPONENTS as OPEN_BOUNDARIES
 
 
 @hookimpl
 def quanta_components():
     return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, MultiphaseContinuity, Summation, DeltaSPH, DensityScaledH, Tait,
             Symmetric, ColagrossiLandrini, HuAdams, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall, AdamiWall,
-            UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat]
+            UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat] + OPEN_BOUNDARIES
 
 
 @hookimpl

@@ -44,6 +44,7 @@ FIELDS = {
                                                           "over the next step (m/s^2)"),
     "vol": FieldSpec("vol", (), np.float64, "area of a carried boundary particle (m^2 per m of thickness)"),
     "f_react": FieldSpec("f_react", (2,), np.float64, "force of the fluid on a carried boundary particle (N/m)"),
+    "zone": FieldSpec("zone", (), np.int32, "0, or 1 + the index of the open boundary whose zone holds the particle"),
 }
 #: optional [sph] slots: runtime attribute, slot key, what is left out without it
 OPTIONAL_SLOTS = (
@@ -169,6 +170,8 @@ class SPHRuntime(Phase):
         if self.carried_kind:
             for name in ("a_wall", "a_carried", "f_react", "vol"):
                 st.add_field(FIELDS[name])
+        if cfg.zones:
+            st.add_field(FIELDS["zone"])
         self.set_prm_rows = []
         i0 = 0
         set_index = 0
@@ -183,8 +186,11 @@ class SPHRuntime(Phase):
             st["mat"][sl] = fi
             st["kind"][sl] = 0
             st["set"][sl] = set_index
+            if cfg.zones:
+                st["zone"][sl] = cfg.fluid_zone[fi]
             st.sets.append(SetInfo(f.name, set_index, "fluid", ("x", "v", "rho", "p", "m", "id")
                                    + (("e",) if self.energy is not None else ())
+                                   + (("zone",) if cfg.zones else ())
                                    + (("h",) if self.smoothing is not None else ())))
             self.set_prm_rows.append(np.zeros(1))
             set_index += 1
@@ -222,7 +228,7 @@ class SPHRuntime(Phase):
         source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
                                 self.xsph, self.energy, self.heat, self.shifting,
                                 variable_h=self.smoothing is not None, pressure_gradient=self.pressure_gradient,
-                                diffusion=self.diffusion)
+                                diffusion=self.diffusion, zones=bool(cfg.zones))
         self.source = source
         self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -234,6 +240,11 @@ class SPHRuntime(Phase):
         self._wall_mass_set = False
         self._step = 0
         self._time = 0.0
+        self.zones = None
+        if cfg.zones:
+            from .zones import Zones
+
+            self.zones = Zones(self, cfg.zones)
 
     # -- the stages -------------------------------------------------------------------
     def _predict(self, dt):
@@ -264,10 +275,32 @@ class SPHRuntime(Phase):
     def _leaving(self, dt=0.0):
         """Fluid particles past a non-periodic side of the box: marked for deletion (gone at the cell rebuild)."""
         st = self.store
-        out = I.outside(st["x"], st["kind"], self.lo, self.hi, self.per[0], self.per[1])
+        out = I.outside(st["x"], st["kind"], self.lo, self.hi, self.per[0], self.per[1]) & ~st.removed_mask()
         if out.any():
             self.deleted += np.bincount(st["set"][out], minlength=len(st.sets))
             st.remove(out)
+
+    def _zone_exchange(self, dt):
+        self.zones.exchange(dt)
+
+    def _zone_state(self, dt=0.0):
+        self.zones.apply_state()
+        if self.smoothing is not None:  # h of the zone particles from the density they were given
+            self._smoothing()
+
+    def _zone_hold(self, dt=0.0):
+        self.zones.hold()
+
+    def zone_gather(self, rows, xg) -> np.ndarray:
+        """(k, 5): sum V W, rho, vx, vy, e of the fluid outside the zones at points xg (zone particles' mirrors)."""
+        st = self.store
+        g = self.grid
+        out = np.zeros((rows.shape[0], 5))
+        self.mod.zone_gather(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+                             self.rc * self.rc, self.h, self._hh(), g.lo, g.inv_cell, st["x"], st["v"], st["rho"],
+                             st["e"] if self.energy is not None else _EMPTY1, st["m"], st["kind"], st["mat"], st["zone"],
+                             rows.astype(np.int64), np.ascontiguousarray(xg), out)
+        return out
 
     def _density_sum(self, dt=0.0, shepard=False):
         st = self.store
@@ -387,6 +420,11 @@ class SPHRuntime(Phase):
             axes = ", ".join(self.periodic.params.axes)
             out.append(Stage("sph", "boundaries", "periodic_wrap", ["boundary: periodic"],
                              f"wrap positions along {axes}", self._wrap))
+        if self.zones is not None:
+            out.append(Stage("sph", "boundaries", "open_boundaries", self._zone_components(),
+                             "past a zone's outer edge: deleted; across its interface: fluid (out) or zone particle "
+                             "(in); inflow lanes seeded every spacing moved, outflow lanes refilled on backflow",
+                             self._zone_exchange))
         if self.leaving == "delete" and not all(self.per):
             out.append(Stage("sph", "boundaries", "delete_leaving", [],
                              "fluid particles past a non-periodic side of the box are deleted (counted per fluid)",
@@ -411,6 +449,11 @@ class SPHRuntime(Phase):
             out.append(Stage("sph", "density", "shepard_filter", [names["density"]],
                              f"every {self.shepard_every} steps: rho = sum m_b W_ab / sum (m_b/rho_b) W_ab",
                              self._shepard_filter))
+        if self.zones is not None:
+            out.append(Stage("sph", "density", "zone_state", self._zone_components(),
+                             "zone particles: prescribed fields set, the others from the fluid at the point mirrored "
+                             "across the interface (Shepard sum)" + ("; their h from that density" if self.smoothing
+                                                                    is not None else ""), self._zone_state))
         out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
         if self.extrapolating:
             models = ", ".join(f"wall: {m.name}" for m in self.wall_models if m.extrapolates)
@@ -428,6 +471,10 @@ class SPHRuntime(Phase):
             terms.append(f"body_force: {self.body_force.name}")
         out.append(Stage("sph", "rates", "pair_loop", [names["kernel"]] + terms,
                          "one fused gather loop: acceleration of each fluid particle", self._rates))
+        if self.zones is not None:
+            out.append(Stage("sph", "rates", "zone_hold", self._zone_components(),
+                             "zone particles keep the velocity they were given: a (and de, XSPH, shift) = 0",
+                             self._zone_hold))
         if "f_couple" in self.store:
             out[0].detail += " (+ dt f_couple / m first: the coupling force's impulse over the whole step)"
         out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
@@ -436,8 +483,13 @@ class SPHRuntime(Phase):
                          f"NaN/inf, density ratio, Mach number, {leave} (run by the loop after each step)"))
         return out
 
+    def _zone_components(self):
+        return [f"open_boundary: {z.model.name} ({z.name})" for z in self.zones.zones]
+
     def skipped(self) -> list[Skipped]:
         out = []
+        if self.zones is None:
+            out.append(Skipped("sph", "open boundaries", "no [[open_boundary]] zones"))
         if not any(self.per):
             out.append(Skipped("sph", "periodic_wrap", "no periodic axis in [domain].periodic"))
         for attr, slot, what in OPTIONAL_SLOTS:
@@ -473,6 +525,8 @@ class SPHRuntime(Phase):
             used.append(("body_force", self.body_force.name))
         if self.periodic is not None:
             used.append(("boundary", "periodic"))
+        if self.zones is not None:
+            used += [("open_boundary", z.model.name) for z in self.zones.zones]
         return used
 
     # -- loop interface ---------------------------------------------------------------
@@ -482,6 +536,8 @@ class SPHRuntime(Phase):
             self._density_sum()
         if self.smoothing is not None:
             self._smoothing()
+        if self.zones is not None:
+            self._zone_state()
         self._pressure()
         if self.extrapolating:
             self._wall_extrapolate()
@@ -496,6 +552,8 @@ class SPHRuntime(Phase):
         if not self.summation:
             self._density_rate()  # the drho field only: rho is the initial state
         self._rates()
+        if self.zones is not None:
+            self._zone_hold()
 
     def stable_dt(self) -> float:
         ts = self.ts
@@ -558,7 +616,8 @@ class SPHRuntime(Phase):
         """Every field of every active particle, the count and next id, the smoothing grid, the filter and
         deletion counters: a restore continues bit for bit."""
         return {"store": self.store.snapshot(), "rc": self.rc, "filter_count": self._filter_count,
-                "wall_mass_set": self._wall_mass_set, "deleted": self.deleted.copy()}
+                "wall_mass_set": self._wall_mass_set, "deleted": self.deleted.copy(),
+                "zones": self.zones.snapshot() if self.zones is not None else None}
 
     def restore(self, snap) -> None:
         self.store.restore(snap["store"])
@@ -568,6 +627,8 @@ class SPHRuntime(Phase):
         self._filter_count = snap["filter_count"]
         self._wall_mass_set = snap["wall_mass_set"]
         self.deleted[...] = snap["deleted"]
+        if self.zones is not None:
+            self.zones.restore(snap["zones"])
         self._version += 1  # the cells are rebuilt at the next step's neighbour stage, before any pair loop
 
     # -- particles that come and go ------------------------------------------------------
@@ -730,6 +791,8 @@ class SPHRuntime(Phase):
                         f"{s.name}.count": int(np.count_nonzero(sel))})
             if self.leaving == "delete":
                 out[f"{s.name}.deleted"] = int(self.deleted[s.index])
+        if self.zones is not None:
+            out.update(self.zones.history())
         return out
 
     def frame(self) -> dict:
