@@ -7,7 +7,7 @@ import pytest
 from quanta.registry import Registry
 from quanta.scene.schema import DomainConfig, RunConfig, TimeStepConfig
 from quanta_bpm.config import BPMTable, GroupConfig, PlatenConfig, SolidConfig
-from quanta_sph.config import FluidConfig, SPHLimits, SPHTable, SPHTimeStep, WallConfig
+from quanta_sph.config import FluidConfig, OpenBoundaryConfig, SPHLimits, SPHTable, SPHTimeStep, WallConfig
 from quanta_sph.forces import UniformParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +26,7 @@ def test_component_has_a_docs_page(entry):
 
 
 @pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, UniformParams, SPHTimeStep,
-                                   SPHLimits, SPHTable, FluidConfig, WallConfig, BPMTable, SolidConfig, GroupConfig,
+                                   SPHLimits, SPHTable, FluidConfig, WallConfig, OpenBoundaryConfig, BPMTable, SolidConfig, GroupConfig,
                                    PlatenConfig])
 def test_scene_keys_documented(model):
     text = (DOCS / "scenes.md").read_text()

@@ -112,11 +112,21 @@ class VelocityInlet(OpenBoundary):
     prescribes = ("v",)
 
     def state(self, t, x, y, fluid=None, memory=None):
+        return {"v": ramp(t, self.params.ramp_time) * self._profile(x, y)}
+
+    def _profile(self, x, y):
+        """The velocity at (x, y) before the ramp; the last few point sets are kept (zone particles sit on lanes)."""
         from quanta.expressions import evaluate
 
-        f = ramp(t, self.params.ramp_time)
-        v = np.column_stack([np.broadcast_to(evaluate(c, x, y), x.shape) for c in self.params.velocity])
-        return {"v": f * v}
+        if all(isinstance(c, (int, float)) for c in self.params.velocity):
+            return np.tile(np.array(self.params.velocity, float), (x.shape[0], 1))
+        cache = self.__dict__.setdefault("_cache", {})
+        key = (x.tobytes(), y.tobytes())
+        if key not in cache:
+            if len(cache) > 8:
+                cache.clear()
+            cache[key] = np.column_stack([np.broadcast_to(evaluate(c, x, y), x.shape) for c in self.params.velocity])
+        return cache[key]
 
     def problems(self, normal, x, y, prm, eos, rho0):
         from quanta.expressions import ExpressionError, evaluate

@@ -11,7 +11,7 @@ hook, so ``Registry().conformance_suites()[role]`` finds them::
 """
 from quanta.testing import Suite
 
-from . import density, energy, eos, kernels, misc, pressure, scenes, viscosity, walls
+from . import density, energy, eos, kernels, misc, pressure, scenes, viscosity, walls, zones
 
 #: every SPH role and the suite that checks its components: ``SUITES[role].check_all(component)``
 SUITES = {
@@ -29,6 +29,7 @@ SUITES = {
     "heat": Suite(energy.check_heat),
     "body_force": Suite(misc.check_body_force),
     "boundary": Suite(misc.check_boundary),
+    "open_boundary": zones,
 }
 
-__all__ = ["SUITES", "kernels", "eos", "density", "pressure", "energy", "viscosity", "walls", "misc", "scenes"]
+__all__ = ["SUITES", "kernels", "eos", "density", "pressure", "energy", "viscosity", "walls", "misc", "scenes", "zones"]
