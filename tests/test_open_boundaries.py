@@ -89,8 +89,6 @@ def test_flow_back_into_a_pressure_outlet_refills_it():
      "must point into the domain"),
     (lambda d: d["open_boundary"][0]["model"].update(velocity=[1.0, 0.5]), "open_boundary[0].model.velocity",
      "along the zone"),
-    (lambda d: d["fluid"][0]["fill"].update(rectangle=[[0.0, 0.185], [0.0, 0.05]]), "fluid[0].fill",
-     "lie in open boundary 'inlet'"),
     (lambda d: d["domain"].update(box=[[0.0, 0.04], [0.0, 0.05]]) or d["fluid"][0]["fill"].update(
         rectangle=[[0.015, 0.025], [0.0, 0.05]]), "open_boundary", "no room for the zones"),
     (lambda d: d["open_boundary"].append({"name": "second", "side": "left", "model": {"name": "pressure_outlet"}}),
@@ -107,6 +105,17 @@ def test_bad_zones_are_named(change, key, words):
     change(data)
     text = problems_of(data)
     assert key in text and words in text, text
+
+
+def test_a_zone_takes_the_place_of_the_fill_it_covers():
+    data = channel()
+    data["fluid"][0]["fill"]["rectangle"] = [[0.0, 0.2], [0.0, 0.05]]
+    sph = Simulation(Scene.from_dict(data)).phase("sph")
+    st = sph.store
+    assert st.n == 40 * 10 and (st["zone"] > 0).sum() == 2 * 3 * 10
+    from scipy.spatial import cKDTree
+    d, _ = cKDTree(st["x"]).query(st["x"], k=2)
+    assert np.allclose(d[:, 1], 0.005)
 
 
 def test_a_zone_over_a_wall_is_refused():

@@ -4,6 +4,7 @@
     python examples/gas_cylinder/compare.py gas_cylinder.h5              # C_d, plot gas_cylinder.png
     python examples/gas_cylinder/compare.py --resolutions                # both laws at dx = 16, 8, 4 mm, run times
     python examples/gas_cylinder/compare.py --resolutions --long         # ... in a 2.0 x 1.0 m chamber
+    python examples/gas_cylinder/compare.py --body-frame [RUN.h5 ...]    # body_frame.toml: fixed disc, supersonic stream
 
 scene.toml couples disc and gas by boundary particles carried in the disc (the accurate law),
 momentum.toml by the paper's momentum law (eqs. 4-6).
@@ -222,6 +223,91 @@ def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False):
     return done
 
 
+BODY_FRAME = HERE / "body_frame.toml"
+BODY_WINDOW = (2.0e-3, 3.5e-3)   # s: 7.3 to 12.8 D/U after the impulsive start (C_d steady to 1 % from about 6 D/U)
+
+
+def body_frame_drag(run_file):
+    """C_d over BODY_WINDOW from the exact impulse of the coupling force (drag along +x)."""
+    import quanta
+
+    run = quanta.load(run_file)
+    t, j = np.asarray(run.history["time"]), np.asarray(run.history["disc.coupling_impulse_x"])
+    j0, j1 = np.interp(BODY_WINDOW, t, j)
+    return float((j1 - j0) / (BODY_WINDOW[1] - BODY_WINDOW[0]) / Q)
+
+
+def body_frame_stand_off(run_file):
+    """(t, stand-off / R) per frame: the bow shock is the gas particle farthest upstream of the disc, within dx
+    of its axis, at more than twice the free-stream density."""
+    import quanta
+
+    run = quanta.load(run_file)
+    rows = []
+    for i in range(1, len(run)):
+        fr = run.frame(i)
+        c = fr["disc"]["x"][0]
+        x, rho, m = fr["air"]["x"], fr["air"]["rho"], fr["air"]["m"]
+        dx = float(np.sqrt(np.median(m) / RHO))
+        ahead = (np.abs(x[:, 1] - c[1]) < dx) & (x[:, 0] < c[0]) & (rho > 2.0 * RHO)
+        if ahead.any():
+            rows.append((run.times[i], (c[0] - R - float(x[ahead, 0].min())) / R))
+    return rows
+
+
+def body_frame(run_files, outdir: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import quanta
+
+    if not run_files:
+        from quanta.bench.study import Case, run_study
+
+        cases = [Case(f"dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"], {"dx": dx}) for dx in (16e-3, 8e-3)]
+        done = run_study(BODY_FRAME, cases, outdir / "body_frame")
+        run_files = [o.path for o in done if o.stable]
+        for o in done:
+            print(f"  {o.case.label}: {o.particles} particles, {o.steps} steps, {o.wall:.1f} s")
+    print(f"body frame: Mach {MACH:.3f}; C_d over {BODY_WINDOW[0] * 1e3:g}-{BODY_WINDOW[1] * 1e3:g} ms "
+          f"({BODY_WINDOW[0] * V / D:.1f}-{BODY_WINDOW[1] * V / D:.1f} D/U); Billig's steady stand-off {billig(MACH):.3f} R")
+    for f in run_files:
+        cd = body_frame_drag(f)
+        so = body_frame_stand_off(f)
+        late = [s for t, s in so if t >= BODY_WINDOW[0]]
+        print(f"  {f}: C_d {cd:.3f} ({cd / EXPECTED - 1:+.1%} from {EXPECTED}; band {BAND[0]}-{BAND[1]}), stand-off "
+              f"{np.mean(late):.3f} R ({np.mean(late) / billig(MACH) - 1:+.1%} from Billig; {min(late):.3f}-{max(late):.3f} "
+              "over the window's frames)")
+    run = quanta.load(run_files[-1])
+    fr = run.frame(-1)
+    air, disc = fr["air"], fr["disc"]
+    fig, axes = plt.subplots(2, 1, figsize=(8, 9))
+    sc = axes[0].scatter(air["x"][:, 0], air["x"][:, 1], c=air["rho"], s=1, cmap="viridis", vmin=0, vmax=5 * RHO)
+    for x, r in zip(disc["x"], disc["r"]):
+        axes[0].add_patch(plt.Circle(x, r, color="k", fill=False))
+    axes[0].set_aspect("equal")
+    axes[0].set_title(f"t = {run.times[-1] * 1e3:.2f} ms: density (kg/m^3), fixed disc in a Mach {MACH:.2f} stream")
+    fig.colorbar(sc, ax=axes[0], fraction=0.03)
+    for f in run_files:
+        r = quanta.load(f)
+        t, j = np.asarray(r.history["time"]), np.asarray(r.history["disc.coupling_impulse_x"])
+        k = max(1, len(t) // 60)
+        tt, jj = t[::k], j[::k]
+        axes[1].plot(0.5 * (tt[1:] + tt[:-1]) * 1e3, np.diff(jj) / np.diff(tt) / Q, label=f"{Path(f).name}: C_d {body_frame_drag(f):.3f}")
+    axes[1].axvspan(BODY_WINDOW[0] * 1e3, BODY_WINDOW[1] * 1e3, color="0.9", label="window")
+    axes[1].axhspan(*BAND, color="tab:green", alpha=0.2, label="measured trend at M = 2-2.5")
+    axes[1].set_xlabel("t (ms)")
+    axes[1].set_ylabel("C_d")
+    axes[1].set_ylim(0, 3)
+    axes[1].legend(fontsize=7)
+    png = outdir / "body_frame.png"
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    print(f"wrote {png}")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="*", help="run files of examples/gas_cylinder/scene.toml (the first is pictured)")
@@ -231,7 +317,13 @@ def main(argv=None):
                                                         "(window 4.5-6.5 D of travel)")
     ap.add_argument("--spacings", default="16,8,4", help="with --resolutions: spacings in mm (default 16,8,4)")
     ap.add_argument("--outdir", default="gas_cylinder_runs", help="where --resolutions puts its runs")
+    ap.add_argument("--body-frame", action="store_true", help="body_frame.toml runs (given, or at 16 and 8 mm)")
     args = ap.parse_args(argv)
+    if args.body_frame:
+        out = Path(args.outdir)
+        out.mkdir(parents=True, exist_ok=True)
+        body_frame(args.runs, out)
+        return 0
     if args.resolutions:
         spacings = tuple(float(v) * 1e-3 for v in args.spacings.split(","))
         done = resolutions(Path(args.outdir), spacings, long=args.long)

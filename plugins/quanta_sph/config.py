@@ -587,10 +587,8 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
                                         f"zone {z.name!r} ({_span_text(rect)}) overlaps zone {g.name!r} "
                                         f"({_span_text(r2)}); zones may not overlap (shorten a span)"))
         inside = _in_rect(fluid_x[fi], rect, tol)
-        if inside.any():
-            problems.append(Problem(file, f"fluid[{fi}].fill", fluids[fi].fill.model_dump(exclude_none=True),
-                                    f"{int(inside.sum())} of its particles lie in open boundary {z.name!r} "
-                                    f"({_span_text(rect)}): the zone fills itself; end the fluid where the zone begins"))
+        if inside.any():  # the zone fills itself: it takes the place of the fill it covers
+            fluid_x[fi] = fluid_x[fi][~inside]
         for j, ws in enumerate(walls):
             hit = _in_rect(ws.x, rect, tol)
             if hit.any():
