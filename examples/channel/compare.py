@@ -17,7 +17,6 @@ import argparse
 import subprocess
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -27,17 +26,9 @@ import quanta
 HERE = Path(__file__).resolve().parent
 
 
-def scene_of(run):
-    from quanta.scene import apply_overrides
-
-    sc = tomllib.loads(run.scene_text)
-    apply_overrides(sc, run.overrides, "<run>")
-    return sc
-
-
 def score(path) -> dict:
     run = quanta.load(path)
-    sc = scene_of(run)
+    sc = run.scene()
     fl = sc["fluid"][0]
     dx = fl["fill"]["spacing"]
     inlet = next(z for z in sc["open_boundary"] if z["model"]["name"] == "velocity_inlet")

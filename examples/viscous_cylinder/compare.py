@@ -1,8 +1,8 @@
 """Viscous flow past a fixed cylinder: drag coefficient and recirculation length against the literature.
 
     python examples/viscous_cylinder/compare.py RUN.h5 [RUN.h5 ...]   # C_d, L/D, picture per run
-    python examples/viscous_cylinder/compare.py --resolutions --out DIR  # Re 20 and 40 at D/dx = 10, 15, 20
-    python examples/viscous_cylinder/compare.py --blockage --out DIR     # H = 8 D and 16 D at D/dx = 10
+    python examples/viscous_cylinder/compare.py --resolutions --out DIR  # Re 20 and 40 at D/dx = 8, 12, 16
+    python examples/viscous_cylinder/compare.py --domain --out DIR       # wider, longer upstream, at D/dx = 8
     python examples/viscous_cylinder/compare.py --paper --out DIR        # Re 30 in the paper's channel, both laws
 
 C_d = F_x / (0.5 rho U^2 D): the mean of the history column ``cd`` (the coupling force on the disc)
@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -40,17 +39,9 @@ def references() -> dict:
     return out
 
 
-def scene_of(run):
-    from quanta.scene import apply_overrides
-
-    sc = tomllib.loads(run.scene_text)
-    apply_overrides(sc, run.overrides, "<run>")
-    return sc
-
-
 def measure(path) -> dict:
     run = quanta.load(path)
-    sc = scene_of(run)
+    sc = run.scene()
     fl = sc["fluid"][0]
     dx = fl["fill"]["spacing"]
     re = round(U * D / fl["nu"])
@@ -80,16 +71,28 @@ def measure(path) -> dict:
         j = min(j, len(ub) - 2)
         x0, x1, u0, u1 = xb[j], xb[j + 1], ub[j], ub[j + 1]
         L = (x0 - u0 * (x1 - x0) / (u1 - u0)) - (xc + R)
+    # the fluid next to the surface in the last frame: how far its particles sit from the surface (over dx; < 0
+    # inside the disc), and how fast they slide along it (u_t / U, over the upper and lower flanks, 45-135 deg)
+    f = run.frame(-1)[fl["name"]]
+    r = f["x"] - np.array([xc, yc])
+    dist = np.hypot(r[:, 0], r[:, 1])
+    near = dist < R + dx
+    tangent = np.column_stack([-r[:, 1], r[:, 0]]) / np.maximum(dist, 1e-30)[:, None]
+    ut = np.abs(np.sum(f["v"] * tangent, axis=1))
+    flank = near & (np.abs(r[:, 1]) > np.abs(r[:, 0]))
     law = sc["coupling"][0]["name"]
     H = sc["domain"]["box"][1][1] - sc["domain"]["box"][1][0]
     return {"re": re, "dx": dx, "D/dx": D / dx, "cd": float(cd.mean()), "cd_std": float(cd.std()), "L/D": L / D,
-            "law": law, "H/D": H / D, "time": float(t[-1]), "centre": (xc, yc), "R": R, "line": (xb, ub)}
+            "law": law, "H/D": H / D, "time": float(t[-1]), "centre": (xc, yc), "R": R, "line": (xb, ub),
+            "gap": float(((dist[near] - R) / dx).mean()) if near.any() else float("nan"),
+            "inside": int((dist < R).sum()), "slip": float(ut[flank].mean() / U) if flank.any() else float("nan")}
 
 
 def report(m, refs) -> str:
     ref = refs.get(m["re"], {})
     parts = [f"Re {m['re']}, D/dx {m['D/dx']:.0f}, H/D {m['H/D']:.1f}, law {m['law']}, t = {m['time']:g} s: "
-             f"C_d {m['cd']:.3f} +- {m['cd_std']:.3f}, L/D {m['L/D']:.3f}"]
+             f"C_d {m['cd']:.3f} +- {m['cd_std']:.3f}, L/D {m['L/D']:.3f}; next to the surface: mean distance "
+             f"{m['gap']:+.2f} dx, {m['inside']} particles inside the disc, slip u_t/U {m['slip']:.3f} on the flanks"]
     for name, (cd, ld) in ref.items():
         parts.append(f"   vs {name}: C_d {cd:.3f} ({(m['cd'] - cd) / cd:+.1%}), L/D {ld:.3f} ({(m['L/D'] - ld) / ld:+.1%})")
     return "\n".join(parts)
@@ -104,7 +107,7 @@ def picture(path, out_png, m):
     from scipy.interpolate import griddata
 
     run = quanta.load(path)
-    sc = scene_of(run)
+    sc = run.scene()
     f = run.frame(-1)[sc["fluid"][0]["name"]]
     xc, yc = m["centre"]
     x, v = f["x"], f["v"]
@@ -134,11 +137,11 @@ def picture(path, out_png, m):
 def errors(path):
     m = measure(path)
     ref = references()[m["re"]]["Dennis & Chang"]
-    return {"cd": m["cd"], "L/D": m["L/D"], "cd_error": abs(m["cd"] - ref[0]) / ref[0],
-            "ld_error": abs(m["L/D"] - ref[1]) / ref[1]}
+    return {"cd": m["cd"], "L/D": m["L/D"], "cd_error": (m["cd"] - ref[0]) / ref[0],
+            "ld_error": (m["L/D"] - ref[1]) / ref[1]}
 
 
-def resolutions(outdir: Path, ratios=(10, 15, 20), res=(20, 40)):
+def resolutions(outdir: Path, ratios=(8, 12, 16), res=(20, 40)):
     from quanta.bench.study import Case, plot_run_time_vs_error, run_study
 
     done = []
@@ -155,9 +158,10 @@ def resolutions(outdir: Path, ratios=(10, 15, 20), res=(20, 40)):
             print(f"{head}  {o.message}")
             continue
         e = o.errors
-        print(f"{head} {e['cd']:7.3f} {e['cd_error']:7.1%} {e['L/D']:6.3f} {e['ld_error']:7.1%}")
-    png = plot_run_time_vs_error([o for o in done if o.stable], {"C_d": lambda e: e["cd_error"], "L/D": lambda e: e["ld_error"]},
-                                 outdir / "run_time_vs_error.png", "viscous cylinder (Re 20, 40; D/dx 10, 15, 20)",
+        print(f"{head} {e['cd']:7.3f} {e['cd_error']:+7.1%} {e['L/D']:6.3f} {e['ld_error']:+7.1%}")
+    png = plot_run_time_vs_error([o for o in done if o.stable],
+                                 {"C_d": lambda e: abs(e["cd_error"]), "L/D": lambda e: abs(e["ld_error"])},
+                                 outdir / "run_time_vs_error.png", "viscous cylinder (Re 20, 40; D/dx 8, 12, 16)",
                                  "relative error against Dennis & Chang 1970",
                                  annotate=lambda o: f"{o.case.meta['D/dx']}")
     print(f"wrote {png}")
@@ -170,20 +174,29 @@ def resolutions(outdir: Path, ratios=(10, 15, 20), res=(20, 40)):
     return done
 
 
-def blockage(outdir: Path, ratio=10, re=20):
-    """Row of cylinders H = 8 D and 16 D apart: C_d(H) = C_d(inf) + k (D/H)^2 through both."""
+def domain(outdir: Path, ratio=8, re=20):
+    """How far the boundaries are felt: the default 20 D x 16 D channel, twice as wide (a row of cylinders
+    32 D apart), and with the inlet twice as far upstream (16 D); C_d and L/D of each."""
     from quanta.bench.study import Case, run_study
 
-    wide = [f"domain.box=[[0.0, 1.2], [0.0, 1.6]]", "fluid.water.fill.rectangle=[[0.0, 1.2], [0.0, 1.6]]",
-            "solid.disc.genesis.box=[[0.35, 0.45], [0.75, 0.85]]", "solid.disc.group.held.region=[[0.3, 0.5], [0.7, 0.9]]"]
     common = [f"fluid.water.fill.spacing={D / ratio!r}", f"fluid.water.nu={U * D / re!r}"]
-    cases = [Case("H = 8 D", common, {"H/D": 8}), Case("H = 16 D", common + wide, {"H/D": 16})]
-    done = run_study(SCENE, cases, outdir / f"blockage_re{re}", errors=errors)
-    if all(o.stable for o in done):
-        c8, c16 = (o.errors["cd"] for o in done)
-        cinf = (4 * c16 - c8) / 3
-        print(f"Re {re}, D/dx {ratio}: C_d {c8:.4f} (H = 8 D), {c16:.4f} (16 D); C_d(inf) = {cinf:.4f}: "
-              f"the 8 D row is {c8 / cinf - 1:+.2%} above an unbounded stream; correction factor {cinf / c8:.4f}")
+    wide = ["domain.box=[[0.0, 2.0], [0.0, 3.2]]", "fluid.water.fill.rectangle=[[0.0, 2.0], [0.0, 3.2]]",
+            "solid.disc.genesis.box=[[0.75, 0.85], [1.55, 1.65]]", "solid.disc.group.held.region=[[0.7, 0.9], [1.5, 1.7]]"]
+    far = ["domain.box=[[0.0, 2.8], [0.0, 1.6]]", "fluid.water.fill.rectangle=[[0.0, 2.8], [0.0, 1.6]]",
+           "solid.disc.genesis.box=[[1.55, 1.65], [0.75, 0.85]]", "solid.disc.group.held.region=[[1.5, 1.7], [0.7, 0.9]]"]
+    cases = [Case("20 D x 16 D (default)", common), Case("20 D x 32 D (H twice)", common + wide),
+             Case("28 D x 16 D (inlet 16 D upstream)", common + far)]
+    done = run_study(SCENE, cases, outdir / f"domain_re{re}", errors=errors)
+    base = done[0].errors.get("cd") if done[0].stable else None
+    print(f"Re {re}, D/dx {ratio}:")
+    for o in done:
+        if not o.stable:
+            print(f"  {o.case.label}: {o.message}")
+            continue
+        e = o.errors
+        rel = f", {e['cd'] / base - 1:+.2%} from the default" if base else ""
+        print(f"  {o.case.label}: C_d {e['cd']:.4f} ({e['cd_error']:+.1%} from Dennis & Chang{rel}), L/D {e['L/D']:.3f} "
+              f"({o.particles} particles, {o.wall:.0f} s)")
     return done
 
 
@@ -210,7 +223,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="*")
     ap.add_argument("--resolutions", action="store_true")
-    ap.add_argument("--blockage", action="store_true")
+    ap.add_argument("--domain", action="store_true", help="the default channel, twice as wide, inlet twice as far")
     ap.add_argument("--paper", action="store_true")
     ap.add_argument("--out", default="runs/viscous_cylinder")
     args = ap.parse_args(argv)
@@ -218,8 +231,8 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     if args.resolutions:
         resolutions(out)
-    if args.blockage:
-        blockage(out)
+    if args.domain:
+        domain(out)
     if args.paper:
         paper(out)
     refs = references()

@@ -239,29 +239,10 @@ def validate_sph(sub: dict, core, registry, file: str):
         else:
             fluids.append(f)
 
-    walls_cfg: list[tuple[int, WallConfig, Any]] = []
-    raw_walls, p = list_of_tables(sub.get("wall", []), "wall", file)
+    walls_cfg, p = _model_tables(sub, "wall", WallConfig, "wall", registry, file)
     problems += p
-    for i, raw in enumerate(raw_walls):
-        w, p = validate_model(raw, WallConfig, f"wall[{i}]", file)
-        problems += p
-        if w is None:
-            continue
-        model, p = validate_slot(w.model, "wall", f"wall[{i}].model", registry, file)
-        problems += p
-        walls_cfg.append((i, w, model))
-
-    zones_cfg: list[tuple[int, OpenBoundaryConfig, Any]] = []
-    raw_zones, p = list_of_tables(sub.get("open_boundary", []), "open_boundary", file)
+    zones_cfg, p = _model_tables(sub, "open_boundary", OpenBoundaryConfig, "open_boundary", registry, file)
     problems += p
-    for i, raw in enumerate(raw_zones):
-        z, p = validate_model(raw, OpenBoundaryConfig, f"open_boundary[{i}]", file)
-        problems += p
-        if z is None:
-            continue
-        model, p = validate_slot(z.model, "open_boundary", f"open_boundary[{i}].model", registry, file)
-        problems += p
-        zones_cfg.append((i, z, model))
 
     # ---- cross checks -------------------------------------------------------------
     names = [f.name for f in fluids] + [w.name for _, w, _ in walls_cfg] + [z.name for _, z, _ in zones_cfg]
@@ -497,6 +478,22 @@ def validate_sph(sub: dict, core, registry, file: str):
     if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
         return None, problems
     return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone), problems
+
+
+def _model_tables(sub, key, config, role, registry, file):
+    """``[[key]]`` tables of ``config`` each with a ``model`` slot of ``role``: ``([(i, table, component)], problems)``."""
+    out, problems = [], []
+    raw_list, p = list_of_tables(sub.get(key, []), key, file)
+    problems += p
+    for i, raw in enumerate(raw_list):
+        t, p = validate_model(raw, config, f"{key}[{i}]", file)
+        problems += p
+        if t is None:
+            continue
+        model, p = validate_slot(t.model, role, f"{key}[{i}].model", registry, file)
+        problems += p
+        out.append((i, t, model))
+    return out, problems
 
 
 def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):

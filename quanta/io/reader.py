@@ -60,6 +60,16 @@ class Run:
                 self.history = {name: d[:h] for name, d in hist.items()}
         self._swmr = None
 
+    def scene(self) -> dict:
+        """The scene the run ran: its recorded text with its recorded ``--set`` overrides applied."""
+        import tomllib
+
+        from ..scene import apply_overrides
+
+        data = tomllib.loads(self.scene_text)
+        apply_overrides(data, self.overrides, str(self.path))
+        return data
+
     def __len__(self) -> int:
         return len(self.times)
 
