@@ -13,15 +13,15 @@ from quanta.simulation import Simulation
 
 
 def channel(end_time=2.0, **over) -> dict:
-    """A 0.2 x 0.05 m channel, periodic across, water from rest, velocity inlet (1 m/s, ramp 0.2 s) and
-    pressure outlet; dx = 5 mm (Wendland C2, h = 1.5 dx: zones 3 spacings deep)."""
+    """A 0.2 x 0.08 m channel, periodic across, water from rest, velocity inlet (1 m/s, ramp 0.2 s) and
+    pressure outlet; dx = 10 mm (Wendland C2, h = 1.5 dx: zones 3 spacings deep, 8 lanes)."""
     data = {
         "run": {"end_time": end_time, "output_every": 0.5, "history_every": 0.01, "progress": False},
-        "domain": {"box": [[0.0, 0.2], [0.0, 0.05]], "periodic": ["y"]},
+        "domain": {"box": [[0.0, 0.2], [0.0, 0.08]], "periodic": ["y"]},
         "sph": {"kernel": {"name": "wendland_c2"}, "h_over_dx": 1.5, "density": {"name": "continuity"},
                 "density_diffusion": {"name": "delta_sph"},
                 "eos": {"name": "tait", "c0": 10.0, "background_pressure": 2000.0}},
-        "fluid": [{"name": "water", "rho0": 1000.0, "fill": {"rectangle": [[0.015, 0.185], [0.0, 0.05]], "spacing": 0.005}}],
+        "fluid": [{"name": "water", "rho0": 1000.0, "fill": {"rectangle": [[0.0, 0.2], [0.0, 0.08]], "spacing": 0.01}}],
         "open_boundary": [{"name": "inlet", "side": "left",
                            "model": {"name": "velocity_inlet", "velocity": [1.0, 0.0], "ramp_time": 0.2}},
                           {"name": "outlet", "side": "right", "model": {"name": "pressure_outlet"}}],
@@ -53,15 +53,15 @@ def test_a_uniform_stream_from_rest_is_kept_and_mass_in_equals_mass_out(tmp_path
     m_in = h["inlet.mass_in"][half][-1] - h["inlet.mass_in"][half][0]
     m_out = h["outlet.mass_out"][half][-1] - h["outlet.mass_out"][half][0]
     assert abs(m_in - m_out) <= 0.005 * m_in, (m_in, m_out)
-    assert m_in == pytest.approx(1000.0 * 1.0 * 0.05 * (t[half][-1] - t[half][0]), rel=0.01)
+    assert m_in == pytest.approx(1000.0 * 1.0 * 0.08 * (t[half][-1] - t[half][0]), rel=0.01)
     ids = last["id"]
-    assert len(set(ids.tolist())) == ids.size and ids.max() >= 400 + h["inlet.created"][-1] - 1
-    near = dom & (last["x"][:, 0] < 0.05)            # just past the inlet: one particle per dx^2
+    assert len(set(ids.tolist())) == ids.size and ids.max() >= 160 + h["inlet.created"][-1] - 1
+    near = dom & (last["x"][:, 0] < 0.1)             # just past the inlet: one particle per dx^2
     from scipy.spatial import cKDTree
     d, _ = cKDTree(last["x"]).query(last["x"][near], k=2)
-    assert d[:, 1].min() > 0.8 * 0.005 and d[:, 1].max() < 1.2 * 0.005
+    assert d[:, 1].min() > 0.8 * 0.01 and d[:, 1].max() < 1.2 * 0.01
     counts = [run.frame(i)["water"]["x"].shape[0] for i in range(len(run))]
-    assert max(counts) - min(counts) <= 10 + 2 * 10   # the zones' lanes keep the count within a lane or two
+    assert max(counts) - min(counts) <= 2 * 8          # the zones' lanes keep the count within a lane or two
 
 
 def test_flow_back_into_a_pressure_outlet_refills_it():
@@ -78,19 +78,19 @@ def test_flow_back_into_a_pressure_outlet_refills_it():
     st = sph.store
     assert st["v"][st["zone"] == 0, 0].mean() < -0.1          # the flow did turn into the domain
     assert sph.zones.created[1] > full                        # every lane refilled more than the zone's depth
-    assert abs(int((st["zone"] == 2).sum()) - full) <= 10      # and the zone is still full
+    assert abs(int((st["zone"] == 2).sum()) - full) <= 8       # and the zone is still full
 
 
 @pytest.mark.parametrize("change,key,words", [
     (lambda d: d["domain"].update(periodic=["x", "y"]), "open_boundary[0].side", "periodic along x"),
-    (lambda d: d["open_boundary"][0].update(length=0.005), "open_boundary[0].length", "at least 0.015"),
+    (lambda d: d["open_boundary"][0].update(length=0.02), "open_boundary[0].length", "at least 0.03"),
     (lambda d: d["open_boundary"][0].update(length=0.0175), "open_boundary[0].length", "whole number of spacings"),
     (lambda d: d["open_boundary"][0]["model"].update(velocity=[-1.0, 0.0]), "open_boundary[0].model.velocity",
      "must point into the domain"),
     (lambda d: d["open_boundary"][0]["model"].update(velocity=[1.0, 0.5]), "open_boundary[0].model.velocity",
      "along the zone"),
-    (lambda d: d["domain"].update(box=[[0.0, 0.04], [0.0, 0.05]]) or d["fluid"][0]["fill"].update(
-        rectangle=[[0.015, 0.025], [0.0, 0.05]]), "open_boundary", "no room for the zones"),
+    (lambda d: d["domain"].update(box=[[0.0, 0.08], [0.0, 0.05]]) or d["fluid"][0]["fill"].update(
+        rectangle=[[0.0, 0.08], [0.0, 0.05]]), "open_boundary", "no room for the zones"),
     (lambda d: d["open_boundary"].append({"name": "second", "side": "left", "model": {"name": "pressure_outlet"}}),
      "open_boundary[2].side", "overlaps zone 'inlet'"),
     (lambda d: d["open_boundary"][0].update(model={"name": "supersonic_inlet", "velocity": [900.0, 0.0],
@@ -109,19 +109,19 @@ def test_bad_zones_are_named(change, key, words):
 
 def test_a_zone_takes_the_place_of_the_fill_it_covers():
     data = channel()
-    data["fluid"][0]["fill"]["rectangle"] = [[0.0, 0.2], [0.0, 0.05]]
     sph = Simulation(Scene.from_dict(data)).phase("sph")
     st = sph.store
-    assert st.n == 40 * 10 and (st["zone"] > 0).sum() == 2 * 3 * 10
+    assert st.n == 20 * 8 and (st["zone"] > 0).sum() == 2 * 3 * 8
     from scipy.spatial import cKDTree
     d, _ = cKDTree(st["x"]).query(st["x"], k=2)
-    assert np.allclose(d[:, 1], 0.005)
+    assert np.allclose(d[:, 1], 0.01)
 
 
 def test_a_zone_over_a_wall_is_refused():
     data = channel()
     data["domain"] = {"box": [[0.0, 0.2], [-0.02, 0.07]]}
     data["wall"] = [{"name": "floor", "model": {"name": "adami"}, "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]}}]
+    data["fluid"][0]["fill"]["rectangle"] = [[0.0, 0.2], [0.0, 0.05]]
     data["open_boundary"][0]["span"] = [-0.01, 0.05]
     text = problems_of(data)
     assert "open_boundary[0].span" in text and "overlaps wall 'floor'" in text, text

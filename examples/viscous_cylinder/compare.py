@@ -121,7 +121,7 @@ def picture(path, out_png, m):
     inside = (gx - xc) ** 2 + (gy - yc) ** 2 < m["R"] ** 2
     gu[inside] = np.nan
     gv[inside] = np.nan
-    ax.streamplot(gx, gy, np.nan_to_num(gu), np.nan_to_num(gv), color="w", linewidth=0.6, density=1.4)
+    ax.streamplot(gx, gy, np.nan_to_num(gu), np.nan_to_num(gv), color="k", linewidth=0.5, density=1.6, arrowsize=0.6)
     ax.add_patch(plt.Circle((xc, yc), m["R"], color="0.3"))
     ax.set_aspect("equal")
     ax.set_xlim(*box[0])
