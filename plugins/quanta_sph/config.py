@@ -274,28 +274,18 @@ def validate_sph(sub: dict, core, registry, file: str):
     if len(spacings) > 1:
         problems.append(Problem(file, "fluid[*].fill.spacing", spacings,
                                 "all fluids must share one spacing (one smoothing length per scene, for now)"))
-    for i, w, model in walls_cfg:
-        if model is None:
-            continue
-        for req, why in model.requires.items():
-            table_name, slot = req.split(".")
-            if table is not None and components.get(slot) is None:
-                problems.append(Problem(file, f"wall[{i}].model.name", model.name,
-                                        f"wall model {model.name!r} needs [{table_name}] {slot} to be set: {why}"))
-        if w.fluid is not None and w.fluid not in [f.name for f in fluids]:
-            problems.append(Problem(file, f"wall[{i}].fluid", w.fluid,
-                                    f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
-    for i, z, model in zones_cfg:
-        if z.fluid is not None and z.fluid not in [f.name for f in fluids]:
-            problems.append(Problem(file, f"open_boundary[{i}].fluid", z.fluid,
-                                    f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
-        if model is None:
-            continue
-        for req, why in model.requires.items():
-            table_name, slot = req.split(".")
-            if table is not None and components.get(slot) is None:
-                problems.append(Problem(file, f"open_boundary[{i}].model.name", model.name,
-                                        f"{model.name!r} needs [{table_name}] {slot} to be set: {why}"))
+    for key, what, tables in (("wall", "wall model ", walls_cfg), ("open_boundary", "", zones_cfg)):
+        for i, t, model in tables:
+            if t.fluid is not None and t.fluid not in [f.name for f in fluids]:
+                problems.append(Problem(file, f"{key}[{i}].fluid", t.fluid,
+                                        f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
+            if model is None:
+                continue
+            for req, why in model.requires.items():
+                table_name, slot = req.split(".")
+                if table is not None and components.get(slot) is None:
+                    problems.append(Problem(file, f"{key}[{i}].model.name", model.name,
+                                            f"{what}{model.name!r} needs [{table_name}] {slot} to be set: {why}"))
     if core is None or table is None or not fluid_ok or not fluids:
         return None, problems
 
