@@ -161,7 +161,7 @@ def resolutions(outdir: Path, ratios=(8, 12, 16), res=(20, 40)):
         print(f"{head} {e['cd']:7.3f} {e['cd_error']:+7.1%} {e['L/D']:6.3f} {e['ld_error']:+7.1%}")
     png = plot_run_time_vs_error([o for o in done if o.stable],
                                  {"C_d": lambda e: abs(e["cd_error"]), "L/D": lambda e: abs(e["ld_error"])},
-                                 outdir / "run_time_vs_error.png", "viscous cylinder (Re 20, 40; D/dx 8, 12, 16)",
+                                 outdir / "run_time_vs_error.png", f"viscous cylinder (Re {', '.join(map(str, res))}; D/dx {', '.join(map(str, ratios))})",
                                  "relative error against Dennis & Chang 1970",
                                  annotate=lambda o: f"{o.case.meta['D/dx']}")
     print(f"wrote {png}")
