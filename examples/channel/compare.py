@@ -14,9 +14,7 @@ spacing of the particles just past the inlet (nearest-neighbour distance over dx
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -128,12 +126,14 @@ def report(path, plot=True) -> dict:
 
 
 def run_scene(scene, out, *sets):
-    cmd = [sys.executable, "-m", "quanta.cli", "run", str(scene), "-o", str(out), "--force"]
-    for s in sets:
-        cmd += ["--set", s]
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True)
-    return time.perf_counter() - t0
+    """Run ``scene`` with ``--set`` overrides into ``out``; returns the wall time (s). A refused scene or a
+    blow-up ends the script with its message."""
+    from quanta.bench.study import Case, run_case
+
+    outcome = run_case(scene, Case(Path(scene).stem, list(sets)), Path(out))
+    if not outcome.stable:
+        sys.exit(f"{scene}: {outcome.message}")
+    return outcome.wall
 
 
 def reflection(outdir: Path) -> None:

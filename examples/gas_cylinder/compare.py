@@ -79,13 +79,19 @@ def drag(run_file):
     cd_t = -np.diff(j) / np.diff(t) / Q
     if t[-1] < w[1]:
         return 0.5 * (t[1:] + t[:-1]), cd_t, float("nan")
+    return 0.5 * (t[1:] + t[:-1]), cd_t, -_impulse_cd(t, j, w)
+
+
+def _impulse_cd(t, j, w):
+    """C_d of the force along +x over the window w (s), from its exact impulse j(t) (N s/m)."""
     j0, j1 = np.interp(w, t, j)
-    return 0.5 * (t[1:] + t[:-1]), cd_t, float(-(j1 - j0) / (w[1] - w[0]) / Q)
+    return float((j1 - j0) / (w[1] - w[0]) / Q)
 
 
-def stand_off(run_file):
-    """(travel in diameters, bow-shock stand-off / R) at each frame after t = 0: the shock is the gas
-    particle farthest ahead of the disc, within dx of its axis, at more than twice the ambient density."""
+def _stand_off(run_file, direction):
+    """(t, bow-shock stand-off / R) at each frame after t = 0: the shock is the gas particle farthest from the
+    disc on the side the gas comes from (``direction`` +1: ahead of a disc moving along +x; -1: upstream of a
+    fixed disc in a stream along +x), within dx of its axis, at more than twice the ambient density."""
     import quanta
 
     run = quanta.load(run_file)
@@ -95,10 +101,15 @@ def stand_off(run_file):
         fr = run.frame(i)
         c = fr["disc"]["x"][0]
         x, rho = fr["air"]["x"], fr["air"]["rho"]
-        ahead = (np.abs(x[:, 1] - c[1]) < dx) & (x[:, 0] > c[0]) & (rho > 2.0 * RHO)
+        ahead = (np.abs(x[:, 1] - c[1]) < dx) & (direction * (x[:, 0] - c[0]) > 0) & (rho > 2.0 * RHO)
         if ahead.any():
-            rows.append((V * run.times[i] / D, (float(x[ahead, 0].max()) - c[0] - R) / R))
+            rows.append((run.times[i], (float(np.max(direction * (x[ahead, 0] - c[0]))) - R) / R))
     return rows
+
+
+def stand_off(run_file):
+    """(travel in diameters, bow-shock stand-off / R) at each frame after t = 0 of the moving disc."""
+    return [(V * t / D, s) for t, s in _stand_off(run_file, +1)]
 
 
 def billig(mach: float) -> float:
@@ -233,26 +244,12 @@ def body_frame_drag(run_file):
 
     run = quanta.load(run_file)
     t, j = np.asarray(run.history["time"]), np.asarray(run.history["disc.coupling_impulse_x"])
-    j0, j1 = np.interp(BODY_WINDOW, t, j)
-    return float((j1 - j0) / (BODY_WINDOW[1] - BODY_WINDOW[0]) / Q)
+    return _impulse_cd(t, j, BODY_WINDOW)
 
 
 def body_frame_stand_off(run_file):
-    """(t, stand-off / R) per frame: the bow shock is the gas particle farthest upstream of the disc, within dx
-    of its axis, at more than twice the free-stream density."""
-    import quanta
-
-    run = quanta.load(run_file)
-    rows = []
-    for i in range(1, len(run)):
-        fr = run.frame(i)
-        c = fr["disc"]["x"][0]
-        x, rho, m = fr["air"]["x"], fr["air"]["rho"], fr["air"]["m"]
-        dx = float(np.sqrt(np.median(m) / RHO))
-        ahead = (np.abs(x[:, 1] - c[1]) < dx) & (x[:, 0] < c[0]) & (rho > 2.0 * RHO)
-        if ahead.any():
-            rows.append((run.times[i], (c[0] - R - float(x[ahead, 0].min())) / R))
-    return rows
+    """(t, stand-off / R) per frame of the fixed disc (body_frame.toml)."""
+    return _stand_off(run_file, -1)
 
 
 def body_frame(run_files, outdir: Path):

@@ -29,11 +29,11 @@ U, D = 1.0, 0.1
 
 
 def references() -> dict:
-    rows = [r for r in csv.reader(line for line in open(HERE / "cylinder_low_re_steady.csv") if not line.startswith("#"))]
-    head = rows[0]
+    """Re -> {source: (C_d, L/D)} of the numerical (and interpolated) rows of the reference file."""
     out = {}
-    for r in rows[1:]:
-        d = dict(zip(head, r))
+    with open(HERE / "cylinder_low_re_steady.csv") as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    for d in rows:
         if d["Cd"] and d["kind"].startswith(("numerical", "interpolation")):
             out.setdefault(int(d["Re"]), {})[d["source"].split(" 19")[0].split(" (")[0]] = (float(d["Cd"]), float(d["L_over_D"]))
     return out
@@ -83,7 +83,7 @@ def measure(path) -> dict:
     law = sc["coupling"][0]["name"]
     H = sc["domain"]["box"][1][1] - sc["domain"]["box"][1][0]
     return {"re": re, "dx": dx, "D/dx": D / dx, "cd": float(cd.mean()), "cd_std": float(cd.std()), "L/D": L / D,
-            "law": law, "H/D": H / D, "time": float(t[-1]), "centre": (xc, yc), "R": R, "line": (xb, ub),
+            "law": law, "H/D": H / D, "time": float(t[-1]), "centre": (xc, yc), "R": R,
             "gap": float(((dist[near] - R) / dx).mean()) if near.any() else float("nan"),
             "inside": int((dist < R).sum()), "slip": float(ut[flank].mean() / U) if flank.any() else float("nan")}
 

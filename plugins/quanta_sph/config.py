@@ -318,7 +318,7 @@ def validate_sph(sub: dict, core, registry, file: str):
             for sp, where in [(dx, "fluid[0].fill.spacing")] + [
                     (w.spacing, f"wall[{i}].spacing") for i, w, _ in walls_cfg if w.spacing is not None]:
                 k = (hi - lo) / sp
-                if abs(k - round(k)) > 1e-6 * max(1.0, k):
+                if not _whole(k):
                     problems.append(Problem(file, where, sp,
                                             f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be a whole number "
                                             f"of spacings (it is {k:.4f}); adjust [domain].box or the spacing"))
@@ -517,7 +517,7 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
         minimum = math.ceil(rc / dx - 1e-9) * dx
         length = z.length if z.length is not None else minimum
         k = length / dx
-        if abs(k - round(k)) > 1e-6 * max(1.0, k):
+        if not _whole(k):
             problems.append(Problem(file, f"{key}.length", z.length,
                                     f"must be a whole number of spacings dx = {dx:g} m (it is {k:.4f}); e.g. {minimum:g}"))
             continue
@@ -540,7 +540,7 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
                                     f"must be an increasing pair inside [domain].box along {'xy'[ta]} {list(box[ta])}"))
             continue
         kk = (span[1] - span[0]) / dx
-        if abs(kk - round(kk)) > 1e-6 * max(1.0, kk) or (per[ta] and tuple(span) != tuple(box[ta])):
+        if not _whole(kk) or (per[ta] and tuple(span) != tuple(box[ta])):
             problems.append(Problem(file, f"{key}.span", list(span),
                                     f"must be a whole number of spacings dx = {dx:g} m (it is {kk:.4f})"
                                     + (", and the whole box side along a periodic axis" if per[ta] else "")))
@@ -576,7 +576,7 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
         inside = _in_rect(fluid_x[fi], rect, tol)
         if inside.any():  # the zone fills itself: it takes the place of the fill it covers
             fluid_x[fi] = fluid_x[fi][~inside]
-        for j, ws in enumerate(walls):
+        for ws in walls:
             hit = _in_rect(ws.x, rect, tol)
             if hit.any():
                 problems.append(Problem(file, f"{key}.span", list(span),
@@ -584,6 +584,11 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
                                         f"({int(hit.sum())} wall particles inside): give a span that ends at the wall surfaces"))
         out.append(geo)
     return out, problems
+
+
+def _whole(k: float) -> bool:
+    """A length of k spacings is a whole number of them (to 1e-6 relative)."""
+    return abs(k - round(k)) <= 1e-6 * max(1.0, k)
 
 
 def _in_rect(x, rect, tol):

@@ -159,9 +159,8 @@ class PressureOutlet(OpenBoundary):
 
     def prepare(self, eos, prm):
         super().prepare(eos, prm)
-        self.p = self.params.pressure if self.params.pressure is not None else float(eos.pressure(prm[0], 0.0, prm)
-                                                                                      if not eos.needs_energy else
-                                                                                      eos.pressure(prm[0], prm[3], prm))
+        self.e0 = eos.reference_energy(prm[0])
+        self.p = self.params.pressure if self.params.pressure is not None else float(eos.pressure(prm[0], self.e0, prm))
 
     def pressure(self, t, x, fluid, memory):
         """The zone's pressure at its particles (Pa)."""
@@ -181,18 +180,17 @@ class PressureOutlet(OpenBoundary):
 
     def state(self, t, x, y, fluid=None, memory=None):
         p = self.pressure(t, x, fluid, memory if memory is not None else {})
-        if self.eos.needs_energy:
-            e = fluid["e"] if fluid is not None else np.full(x.shape, self.eos_prm[3])
-            return {"rho": np.array([self.eos.density(pi, ei, self.eos_prm) for pi, ei in zip(p, e)])}
-        return {"rho": np.array([self.eos.density(pi, 0.0, self.eos_prm) for pi in p])
-                if self.params.non_reflecting else np.full(x.shape, float(self.eos.density(self.p, 0.0, self.eos_prm)))}
+        if not self.eos.needs_energy and not self.params.non_reflecting:  # one pressure, one density
+            return {"rho": np.full(x.shape, float(self.eos.density(self.p, self.e0, self.eos_prm)))}
+        e = fluid["e"] if fluid is not None and "e" in fluid else np.full(x.shape, self.e0)
+        return {"rho": np.array([self.eos.density(pi, ei, self.eos_prm) for pi, ei in zip(p, e)])}
 
     def problems(self, normal, x, y, prm, eos, rho0):
         p = self.params.pressure
         if p is None:
             return []
         with np.errstate(all="ignore"):
-            rho = eos.density(p, prm[3] if eos.needs_energy else 0.0, prm)
+            rho = eos.density(p, eos.reference_energy(rho0), prm)
         if not (math.isfinite(rho) and rho > 0):
             return [("pressure", f"the EOS gives no density for {p:g} Pa (below the lowest pressure it allows; "
                                  "a background pressure of the EOS is part of the pressure)")]
@@ -226,9 +224,9 @@ class SupersonicInlet(OpenBoundary):
     needs_energy = True
     requires = {"sph.energy": "a supersonic inlet prescribes the internal energy of a gas"}
 
-    def _energy(self, prm):
+    def _energy(self, eos, prm):
         p = self.params
-        return p.energy if p.energy is not None else float(p.pressure / ((prm[2] - 1.0) * p.density))
+        return p.energy if p.energy is not None else float(eos.energy(p.density, p.pressure, prm))
 
     def state(self, t, x, y, fluid=None, memory=None):
         p = self.params
@@ -239,12 +237,12 @@ class SupersonicInlet(OpenBoundary):
 
     def prepare(self, eos, prm):
         super().prepare(eos, prm)
-        self.e_inf = self._energy(prm) if eos.needs_energy else 0.0
+        self.e_inf = self._energy(eos, prm) if eos.needs_energy else 0.0
 
     def problems(self, normal, x, y, prm, eos, rho0):
         out = _normal_checks(np.tile(np.array(self.params.velocity, float), (len(x), 1)), normal, "supersonic_inlet")
         if eos.needs_energy:
-            e = self._energy(prm)
+            e = self._energy(eos, prm)
             c = float(eos.sound_speed(self.params.density, e, prm))
             u = float(np.hypot(*self.params.velocity))
             if u <= c:
@@ -332,9 +330,10 @@ class Zones:
             z.model.prepare(rt.eos, rt.eos_prm[z.fluid_index])
         self.memory = [{} for _ in zones]    # each component's own values from step to step
         self.last_dt = 0.0
-        self.travel = [np.zeros(len(z.lanes())) for z in zones]
-        lanes = [z.interface_points() for z in zones]
-        self.un = [self._normal_speed(z, pts) for z, pts in zip(zones, lanes)]
+        self.lanes = [z.lanes() for z in zones]             # each lane's tangential coordinate (fixed)
+        self.feet = [z.interface_points() for z in zones]   # and where it meets the interface
+        self.travel = [np.zeros(len(lanes)) for lanes in self.lanes]
+        self.un = [self._normal_speed(k) for k in range(len(zones))]
         n = len(zones)
         self.created = np.zeros(n, np.int64)
         self.deleted = np.zeros(n, np.int64)
@@ -343,10 +342,12 @@ class Zones:
         self.mean_rho = np.array([rt.rho0[z.fluid_index] for z in zones])
         self.mean_e = np.array([rt.eos.reference_energy(rt.rho0[z.fluid_index]) for z in zones])
 
-    def _normal_speed(self, z, pts):
+    def _normal_speed(self, k):
+        """The prescribed inflow speed of each lane of zone k now (0 where the velocity is not prescribed)."""
+        z, pts = self.zones[k], self.feet[k]
         if "v" not in z.model.prescribes:
             return np.zeros(len(pts))
-        v = z.model.state(self.time, pts[:, 0], pts[:, 1], None, dict(self.memory[self.zones.index(z)]))["v"]
+        v = z.model.state(self.time, pts[:, 0], pts[:, 1], None, dict(self.memory[k]))["v"]
         return v @ z.normal
 
     # -- boundaries stage ----------------------------------------------------------------
@@ -387,7 +388,7 @@ class Zones:
         """Each lane moved un dt in this drift; every whole spacing it has moved, one new particle."""
         tr = self.travel[k]
         tr += dt * self.un[k]
-        lanes = z.lanes()
+        lanes = self.lanes[k]
         dx = z.spacing
         s_new, t_new = [], []
         while True:
@@ -409,7 +410,7 @@ class Zones:
         if idx.size == 0:
             return np.zeros((0, 2)), None
         dx = z.spacing
-        lane = np.clip(((t[idx] - z.span[0]) / dx).astype(np.int64), 0, len(self.travel[k]) - 1)
+        lane = np.clip(((t[idx] - z.span[0]) / dx).astype(np.int64), 0, len(self.lanes[k]) - 1)
         order = np.lexsort((s[idx], lane))          # by lane, then depth: the first of each lane is outermost
         first = np.ones(order.size, bool)
         first[1:] = lane[order][1:] != lane[order][:-1]
@@ -430,9 +431,8 @@ class Zones:
         vel = prescribed.get("v", v if v is not None else np.zeros((len(pts), 2)))
         e = prescribed.get("e", np.full(len(pts), self.mean_e[k])) if rt.energy is not None else None
         m = rho * dx * dx
-        ids = rt.add_particles(rt.cfg.fluids[fi].name, pts, vel, rho, e, m)
-        rows = rt.rows_of(ids)
-        rt.store["zone"][rows] = k + 1
+        rt.add_particles(rt.cfg.fluids[fi].name, pts, vel, rho, e, m)
+        rt.store["zone"][-len(pts):] = k + 1       # the store appends: the new particles are its last rows
         self.created[k] += len(pts)
         self.mass_in[k] += float(m.sum())
 
@@ -465,7 +465,7 @@ class Zones:
             self.mean_rho[k] = float(st["rho"][rows].mean())
             if energy:
                 self.mean_e[k] = float(st["e"][rows].mean())
-            self.un[k] = self._normal_speed(z, z.interface_points())
+            self.un[k] = self._normal_speed(k)
 
     def hold(self) -> None:
         """Zone particles do not integrate their own rates: they move with the velocity they were given."""

@@ -17,8 +17,6 @@ import numpy as np
 from quanta.scene import Scene
 from quanta.simulation import Simulation
 
-from ..zones import ramp
-
 
 def channel_scene(component, end_time=0.02) -> dict:
     """A 0.04 x 0.01 m channel (dx 1 mm) with ``component`` on one side and a partner on the other."""
@@ -61,14 +59,13 @@ def check_prescribed_and_counts(component, registry=None) -> None:
     k = sph.zones.zones.index(z)
     model = z.model  # the scene's own instance of the component (prepared with the fluid's EOS)
     dx = z.spacing
-    lanes = len(z.lanes())
+    lanes = len(sph.zones.lanes[k])
     highest = int(sph.store["id"].max())
-    travel = 0.0
     seen_ids = set(sph.store["id"].tolist())
     steps = 0
 
     def look(s):
-        nonlocal highest, travel, steps
+        nonlocal highest, steps
         st = sph.store
         ids = st["id"]
         assert len(set(ids.tolist())) == ids.size, f"{component.name}: an id appears twice"
@@ -89,6 +86,7 @@ def check_prescribed_and_counts(component, registry=None) -> None:
             got = st[f][rows]
             assert np.allclose(got, val, rtol=1e-12, atol=1e-12), f"{component.name}: zone field {f} is not what state() gives"
         steps += 1
+        times.append(sph.zones.time)
 
     def speed(t):
         pts = z.interface_points()
@@ -96,8 +94,8 @@ def check_prescribed_and_counts(component, registry=None) -> None:
 
     from quanta.triggers import EverySteps
 
-    times = [0.0]
-    sim.run(observers=[(EverySteps(1), look), (EverySteps(1), lambda s: times.append(sph.zones.time))])
+    times = [0.0]  # look() adds the time after each step
+    sim.run(observers=[(EverySteps(1), look)])
     assert steps > 10, f"{component.name}: the check scene ran only {steps} steps"
     if component.inflow:
         # the lanes moved sum u_n dt; every dx moved is one particle of mass rho dx^2 per lane
@@ -114,25 +112,22 @@ def check_snapshot_restores(component, registry=None) -> None:
     sim = Simulation(Scene.from_dict(channel_scene(component)))
     sph = sim.phase("sph")
     sph.prime()
-    dts = []
-    for _ in range(15):
-        dt = sph.stable_dt()
-        dts.append(dt)
-        sph.step(dt)
+
+    def steps(n):
+        for _ in range(n):
+            sph.step(sph.stable_dt())
+
+    steps(15)
     snap = sph.snapshot()
-    for _ in range(15):
-        sph.step(sph.stable_dt())
+    steps(15)
     first = {k: sph.store[k].copy() for k in ("id", "x", "v", "rho", "zone")}
     sph.restore(snap)
-    for _ in range(15):
-        sph.step(sph.stable_dt())
+    steps(15)
+    assert np.array_equal(np.sort(sph.store["id"]), np.sort(first["id"])), \
+        f"{component.name}: the particle count differs after a restore"
+    order_a, order_b = np.argsort(first["id"]), np.argsort(sph.store["id"])
     for f, a in first.items():
-        b = sph.store[f]
-        assert a.shape == b.shape and np.array_equal(np.sort(sph.store["id"]), np.sort(first["id"])), \
-            f"{component.name}: the particle count differs after a restore"
-        order_a = np.argsort(first["id"])
-        order_b = np.argsort(sph.store["id"])
-        assert np.array_equal(a[order_a], b[order_b]), f"{component.name}: {f} differs after snapshot/restore"
+        assert np.array_equal(a[order_a], sph.store[f][order_b]), f"{component.name}: {f} differs after snapshot/restore"
 
 
 CHECKS = [check_prescribed_and_counts, check_snapshot_restores]
@@ -143,4 +138,4 @@ def check_all(component, registry=None) -> None:
         check(component, registry)
 
 
-__all__ = ["channel_scene", "check_prescribed_and_counts", "check_snapshot_restores", "check_all", "ramp"]
+__all__ = ["channel_scene", "check_prescribed_and_counts", "check_snapshot_restores", "check_all"]
