@@ -67,6 +67,38 @@ def test_rates_match_numpy_oracle():
     assert np.allclose(st["drho"], drho, rtol=1e-9, atol=1e-9 * np.abs(drho).max())
 
 
+def reference_density(ph, shepard):
+    """NumPy oracle of summation density, sum_b m_b W_ab (self included), and of the Shepard filter."""
+    st = ph.store
+    x, rho, m, L, h = st["x"], st["rho"], st["m"], ph.length, ph.h
+    out = np.empty(st.n)
+    for a in range(st.n):
+        d = x[a] - x
+        d -= L * np.round(d / L)
+        w = ph.kernel.W_ref(np.hypot(d[:, 0], d[:, 1]), h)
+        out[a] = np.sum(m * w) / (np.sum(m / rho * w) if shepard else 1.0)
+    return out
+
+
+@pytest.mark.parametrize("shepard", [False, True])
+def test_density_sum_and_shepard_filter_match_numpy_oracle(shepard):
+    """The summation pass and the Shepard filter (generated apart since 0.2) against the oracle."""
+    data = periodic_box_scene(196)
+    data["sph"]["density"] = {"name": "continuity", "shepard_every": 1} if shepard else {"name": "summation"}
+    sim = Simulation(Scene.from_dict(data))
+    ph = sim.phases[0]
+    st = ph.store
+    rng = np.random.default_rng(7)
+    st["x"][:] += rng.uniform(-0.2, 0.2, st["x"].shape) * data["fluid"][0]["fill"]["spacing"]
+    st["rho"][:] = 1000.0 * (1 + rng.uniform(-0.02, 0.02, st.n))
+    ph._wrap(0.0)
+    ph._neighbours()
+    want = reference_density(ph, shepard)
+    ph._density_sum(shepard=shepard)
+    assert np.allclose(st["rho"], want, rtol=1e-12)
+    assert shepard or not np.allclose(want, 1000.0, rtol=1e-3)  # the positions did change the sums
+
+
 def test_rates_are_deterministic():
     a1 = perturbed_box(seed=5)[2]["a"].copy()
     a2 = perturbed_box(seed=5)[2]["a"].copy()

@@ -183,9 +183,9 @@ DIFF = '''\
 
 DENSITY_SUM = '''
 @njit(parallel=True, fastmath=True, cache=True)
-def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, m, kind, in_sums, shepard, out):
-    """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included);
-    with shepard, divided by sum_b (m_b / rho_b) W_ab.  Wall particles keep their density."""
+def {NAME}(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, m, kind, in_sums, out):
+    """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included){SHEPARD_DOC}.
+    Wall particles keep their density."""
     for c in prange(ncx * ncy):
         cx = c % ncx
         cy = c // ncx
@@ -197,15 +197,30 @@ def density_sum(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, 
             ya = x[ia, 1]
             w0 = kernel_W(0.0, {HA})
             s = m[ia] * w0
-            nrm = m[ia] / rho[ia] * w0
-{NEIGHBOURS}                        kb = kind[ib]
+{NRM_INIT}{NEIGHBOURS}{SUM_SKIP}                        w = kernel_W(math.sqrt(r2), hp)
+                        s += m[ib] * w
+{NRM_ADD}            out[ia] = {RESULT}
+'''
+#: density_sum's test of a wall neighbour that is not in the sums; generated only where some wall model
+#: is not (the indirect load and branch cost 45 % of the summation pass, measured on the cavity)
+SUM_SKIP = '''\
+                        kb = kind[ib]
                         if kb != 0 and in_sums[kb] == 0:
                             continue
-                        w = kernel_W(math.sqrt(r2), hp)
-                        s += m[ib] * w
-                        nrm += m[ib] / rho[ib] * w
-            out[ia] = s / nrm if shepard else s
 '''
+
+
+def density_sum_source(shepard: bool, skip: bool) -> str:
+    """``density_sum`` (summation density), or with ``shepard`` ``density_shepard`` (the filter: also sums
+    the kernel's partition of unity and divides by it; 16 % dearer, so apart)."""
+    src = DENSITY_SUM.replace("{SUM_SKIP}", SUM_SKIP if skip else "")
+    if shepard:
+        return (src.replace("{NAME}", "density_shepard").replace("{SHEPARD_DOC}", ", divided by sum_b (m_b / rho_b) W_ab")
+                .replace("{NRM_INIT}", "            nrm = m[ia] / rho[ia] * w0\n")
+                .replace("{NRM_ADD}", "                        nrm += m[ib] / rho[ib] * w\n").replace("{RESULT}", "s / nrm"))
+    return (src.replace("{NAME}", "density_sum").replace("{SHEPARD_DOC}", "").replace("{NRM_INIT}", "")
+            .replace("{NRM_ADD}", "").replace("{RESULT}", "s"))
+
 
 RATES_HEAD = '''
 @njit(parallel=True, fastmath=True, cache=True)
@@ -535,8 +550,11 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
                   .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
     if zones:
         source = ZONE_GATHER.replace("{NEIGHBOURS}", NEIGHBOURS) + source
-    if not rate or getattr(density.params, "shepard_every", 0):
-        source = DENSITY_SUM.replace("{NEIGHBOURS}", NEIGHBOURS) + source
+    skip = not all(m.in_pressure for m in wall_models)
+    if not rate:
+        source = density_sum_source(False, skip).replace("{NEIGHBOURS}", NEIGHBOURS) + source
+    if getattr(density.params, "shepard_every", 0):
+        source = density_sum_source(True, skip).replace("{NEIGHBOURS}", NEIGHBOURS) + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
     cut = CUT_VARIABLE.replace("{SUPPORT2}", repr(float(kernel.support) ** 2)) if variable_h else CUT_CONSTANT

@@ -306,9 +306,9 @@ class SPHRuntime(Phase):
         st = self.store
         g = self.grid
         out = st.spare("rho")
-        self.mod.density_sum(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                             self.rc * self.rc, self.h, self._hh(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
-                             shepard, out)
+        f = self.mod.density_shepard if shepard else self.mod.density_sum
+        f(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+          self.rc * self.rc, self.h, self._hh(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums, out)
         st.swap("rho")
 
     def _density_rate(self, dt=0.0):
