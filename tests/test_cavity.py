@@ -44,12 +44,15 @@ def test_cavity_re1_coarse(tmp_path):
     e = compare.errors(out, fd_n=64)
     assert e["fd"] < 0.07, e  # measured 5.9 % at 20 x 20 (2.0 % at the default 40 x 40)
     compare.plot(out, tmp_path / "cavity.png", fd_n=64)
+    floor = compare.floor(out)  # the FD solution itself, on this lattice, through the same interpolation
+    assert "ghia" not in floor and 0 < floor["fd"] < e["fd"] + 0.02, (floor, e)
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("re,limit", [(100, 0.01), (400, 0.025)])
+@pytest.mark.parametrize("re,limit", [(100, 0.005), (400, 0.01)])
 def test_cavity_default_resolution(tmp_path, re, limit):
-    """Full scenes (110 s and 140 s here): measured 0.55 % / 1.69 % (mean of the last frames)."""
+    """The default scenes, issue 15's targets (13 s and 45 s on 2 threads here): measured 0.447 % / 0.890 %
+    RMS of U against Ghia (mean of the last 5 frames)."""
     from quanta.scene import load_scene
     from quanta.simulation import Simulation
 

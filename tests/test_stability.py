@@ -44,5 +44,6 @@ def test_run_time_vs_error_plot(tmp_path):
     outs = [Outcome(Case(lbl, [], {"n": n}), tmp_path / "x.h5", wall=w, errors={"e": err})
             for lbl, n, w, err in [("a", 20, 1.0, 0.1), ("a", 40, 4.0, 0.03), ("b", 20, 2.0, 0.2), ("b", 40, 6.0, 0.05)]]
     png = plot_run_time_vs_error(outs, {"e": lambda e: e["e"]}, tmp_path / "p.png", "t", "err",
-                                 annotate=lambda o: str(o.case.meta["n"]))
+                                 annotate=lambda o: str(o.case.meta["n"]),
+                                 marked={"another code": [(3.0, 0.08, "40"), (9.0, 0.04, "")]})
     assert png.read_bytes()[:4] == b"\x89PNG"

@@ -1,7 +1,7 @@
 """Compare a lid-driven cavity run with Ghia, Ghia & Shin (1982) and the finite-difference reference.
 
     python examples/cavity/compare.py cavity.h5            # errors + cavity.png
-    python examples/cavity/compare.py --study              # Re = 100: 3 resolutions x 2 kernels, with run times
+    python examples/cavity/compare.py --study              # Re = 100: resolutions x 2 choices, with run times and PySPH's
     python examples/cavity/compare.py --fd-check           # the FD solver against Ghia (Re = 100, 400)
 
 The SPH velocity is interpolated (Shepard-normalised kernel sums over the fluid particles)
@@ -155,27 +155,74 @@ def plot(path, out_png, fd_n=128, average_last: int = 0):
     plt.close(fig)
 
 
+def floor(path) -> dict:
+    """The error of the scoring itself: the FD solution sampled at the run's initial fill lattice
+    (cell centres of its fill rectangle at its spacing, rho = rho0) and interpolated to Ghia's points
+    as :func:`errors` interpolates a run.  A run cannot be expected to score much below it."""
+    run = quanta.load(path)
+    pr = problem(run)
+    fluid = run.scene()["fluid"][0]
+    dx = fluid["fill"]["spacing"]
+    n = max(1, round(pr["L"] / dx))
+    g = (np.arange(n) + 0.5) / n
+    X, Y = np.meshgrid(g, g, indexing="ij")
+    x = np.column_stack([X.ravel(), Y.ravel()])
+    fd = fd_reference(pr["re"])
+    from quanta.registry import Registry
+
+    kernel = Registry().get("kernel", pr["kernel"])
+    ys, xs, iu, iv = points(pr["re"])
+    m = np.full(len(x), 1.0 / n**2)
+    rho = np.ones(len(x))
+    h = pr["h"] / pr["L"]
+    pu = np.column_stack([np.full_like(ys, 0.5), ys])
+    pv = np.column_stack([xs, np.full_like(xs, 0.5)])
+    u = sph_interpolate(x, fd.u_at(x[:, 0], x[:, 1]), m, rho, pu, h, kernel)
+    v = sph_interpolate(x, fd.v_at(x[:, 0], x[:, 1]), m, rho, pv, h, kernel)
+    out = {"fd": rms(np.r_[u - fd.u_at(np.full_like(ys, 0.5), ys), v - fd.v_at(xs, np.full_like(xs, 0.5))])}
+    re = round(pr["re"])
+    if re in GHIA_RE:
+        out["ghia"] = rms(np.r_[u - U_TABLE[f"u_Re{re}"][iu], v - V_TABLE[f"v_Re{re}"][iv]])
+    return out
+
+
+#: each choice of the study: label -> overrides of re100.toml
 CHOICES = {
-    "wendland_c2, h = 2 dx": [],
-    "cubic_spline, h = 1.3 dx": ['sph.kernel={name="cubic_spline"}', "sph.h_over_dx=1.3",
-                                 "wall.walls.layers=3", "wall.lid.layers=3"],
+    "this scene: c0 = 5 U, CFL 0.75": [],
+    "before: c0 = 10 U, CFL 0.25": ['sph.eos={name="linear", c0=10.0}', "sph.time_step.cfl=0.25", "run.output_every=1.0"],
 }
+STUDY_SPACINGS = {"this scene: c0 = 5 U, CFL 0.75": (1 / 40, 1 / 50, 1 / 60, 1 / 62, 1 / 64),
+                  "before: c0 = 10 U, CFL 0.25": (1 / 40, 1 / 50, 1 / 60)}
 
 
-def study(outdir: Path, scene=HERE / "re100.toml", spacings=(1 / 20, 1 / 30, 1 / 40)):
+def pysph_points():
+    """PySPH's own cavity example, scored by this script (pysph_re100.csv: where the figures come from)."""
+    t = read_table(HERE / "pysph_re100.csv")
+    return [(float(w), float(e), f"{int(n)}^2") for n, w, e in zip(t["nx"], t["wall_s"], t["rms_vs_ghia"])]
+
+
+def study(outdir: Path, scene=HERE / "re100.toml", spacings=None, average_last: int = 5):
+    """Re = 100 at several resolutions per choice, scored as a run is (mean of the last frames),
+    wall time including start-up and compilation; PySPH's figures marked on the plot."""
     from quanta.bench.study import Case, plot_run_time_vs_error, run_study
 
     cases = [Case(label, overrides + [f"fluid.fluid.fill.spacing={dx}"], {"n": round(1 / dx)})
-             for label, overrides in CHOICES.items() for dx in spacings]
-    done = run_study(scene, cases, outdir, errors=errors)
+             for label, overrides in CHOICES.items() for dx in (spacings or STUDY_SPACINGS[label])]
+    done = run_study(scene, cases, outdir, errors=lambda p: {**errors(p, average_last=average_last),
+                                                             "floor": floor(p).get("ghia")})
     rows = [(o.case.label, o.case.meta["n"], o.particles, o.steps, o.wall, o.errors) for o in done]
     print()
-    print(f"{'components':<26} {'fluid':>7} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'RMS vs Ghia':>11} {'RMS vs FD':>10}")
+    print(f"{'components':<32} {'fluid':>7} {'particles':>9} {'steps':>6} {'wall (s)':>8} {'RMS vs Ghia':>11} "
+          f"{'RMS vs FD':>10} {'floor':>6}")
     for label, n, N, steps, wall, e in rows:
-        print(f"{label:<26} {f'{n}x{n}':>7} {N:9d} {steps:6d} {wall:8.1f} {e.get('ghia', float('nan')):11.2%} {e['fd']:10.2%}")
+        print(f"{label:<32} {f'{n}x{n}':>7} {N:9d} {steps:6d} {wall:8.1f} {e.get('ghia', float('nan')):11.2%} "
+              f"{e.get('fd', float('nan')):10.2%} {e.get('floor') or float('nan'):6.2%}")
+    print("(RMS: the mean profile of the last 5 frames; floor: what the FD solution itself scores on the same "
+          "lattice with the same interpolation)")
     png = plot_run_time_vs_error(done, {"": lambda e: e.get("ghia", e["fd"])}, outdir / "run_time_vs_error.png",
                                  "Lid-driven cavity, Re = 100: run time against error",
-                                 "RMS error / U (vs Ghia et al. 1982)", annotate=lambda o: f"{o.case.meta['n']}^2")
+                                 "RMS error / U (vs Ghia et al. 1982)", annotate=lambda o: f"{o.case.meta['n']}^2",
+                                 marked={"PySPH 1.0b2 (TVF), pysph_re100.csv": pysph_points()})
     if png:
         print(f"\nwrote {png}")
     return rows
@@ -217,6 +264,9 @@ def main(argv=None):
         if "ghia" in e:
             msg += f", {e['ghia']:.2%} against Ghia et al. (1982)"
         print(msg)
+    f = floor(args.run)
+    print(f"scoring floor (the FD solution on this run's fill lattice, interpolated the same way): {f['fd']:.2%} "
+          "against FD" + (f", {f['ghia']:.2%} against Ghia" if "ghia" in f else ""))
     png = args.output or str(Path(args.run).with_suffix(".png"))
     plot(args.run, png, average_last=args.average)
     print(f"wrote {png}")

@@ -74,11 +74,13 @@ def run_study(scene, cases, outdir, errors=None, report=print) -> list[Outcome]:
     return outcomes
 
 
-def plot_run_time_vs_error(outcomes, series, path, title, ylabel, annotate=None):
+def plot_run_time_vs_error(outcomes, series, path, title, ylabel, annotate=None, marked=None):
     """Log-log plot of wall time against error, one line per (case label, series).
 
     ``series`` maps a name to a function of an outcome's ``errors`` giving one number;
-    ``annotate(outcome)`` may label each point. Returns the PNG path, or None without matplotlib.
+    ``annotate(outcome)`` may label each point; ``marked`` maps a label to points measured
+    elsewhere (another code's runs), ``[(wall, error, note), ...]``, drawn as open squares.
+    Returns the PNG path, or None without matplotlib.
     """
     try:
         import matplotlib
@@ -89,19 +91,26 @@ def plot_run_time_vs_error(outcomes, series, path, title, ylabel, annotate=None)
         return None
     labels = list(dict.fromkeys(o.case.label for o in outcomes if o.stable))
     fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=120)
-    for label, style in zip(labels, ("-", "--", ":", "-.")):
+    for j, (label, style) in enumerate(zip(labels, ("-", "--", ":", "-."))):
         runs = [o for o in outcomes if o.stable and o.case.label == label]
         for k, (name, value) in enumerate(series.items()):
             ys = [value(o.errors) for o in runs]
-            ax.loglog([o.wall for o in runs], ys, "o" + style, color=f"C{k}",
+            ax.loglog([o.wall for o in runs], ys, "o" + style, color=f"C{k if len(series) > 1 else j}",
                       label=f"{label}: {name}" if name else label)
             if annotate is not None:
                 for o, y in zip(runs, ys):
                     ax.annotate(annotate(o), (o.wall, y), fontsize=7)
+    for k, (label, pts) in enumerate((marked or {}).items()):
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "s--", mfc="none", color=f"C{k + max(len(series), len(labels)) + 1}",
+                  label=label)
+        for wall, err, note in pts:
+            if note:
+                ax.annotate(note, (wall, err), fontsize=7)
     ax.set_xlabel("wall time (s, incl. compilation)")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    ax.legend(fontsize=6 if len(labels) * len(series) > 4 else 8, ncol=2 if len(labels) * len(series) > 4 else 1)
+    many = len(labels) * len(series) + len(marked or {}) > 4
+    ax.legend(fontsize=6 if many else 8, ncol=2 if many else 1)
     path = Path(path)
     fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
