@@ -24,6 +24,7 @@ acceleration = [2.0e-4, 0.0]
 
 [sph]
 kernel = { name = "cubic_spline" }
+density = { name = "continuity" }
 eos = { name = "linear", c0 = 1.25e-3 }
 viscosity = { name = "laminar" }
 

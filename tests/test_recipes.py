@@ -58,3 +58,93 @@ def test_taylor_green_recipe_holds_and_the_warned_paths_fail(tmp_path):
     assert abs(recipe.errors["decay of max speed"]) <= 0.03
     for bad in (summation, background):
         assert not bad.stable or bad.errors["L1 velocity at end"] >= 0.2
+
+
+SCHEME = ("density", "density_diffusion", "pressure_gradient", "shifting", "energy", "heat", "smoothing_length")
+
+
+def _defaults(scene, drop):
+    """The scene with the slots ``drop`` left out: (its flow class, the slots filled in, the note)."""
+    sim = Simulation(load_scene(scene, overrides=[f"sph.{slot}=" for slot in drop]))
+    cfg = sim.phase("sph").cfg
+    return cfg.flow_class, cfg.chosen, [n for n in sim.notes if n.startswith("defaults:")]
+
+
+@pytest.mark.parametrize("example,drop,flow_class", [
+    ("cavity/re100.toml", ("density", "shifting"), "confined"),
+    ("taylor_green/scene.toml", ("density", "density_diffusion", "shifting"), "unbounded shear"),
+    ("dam_break_block/scene.toml", ("density", "density_diffusion"), "free surface"),
+    ("lock_exchange/scene.toml", ("density", "density_diffusion", "pressure_gradient"), "several fluids"),
+    ("shock_tube/scene.toml", ("density", "energy", "heat", "smoothing_length", "viscosity"), "compressible gas"),
+])
+def test_a_scene_naming_only_kernel_and_eos_gets_its_class_recipe(example, drop, flow_class):
+    """Each example's own scheme is its class's recipe: dropping the scheme slots gives them back."""
+    scene = ROOT / "examples" / example
+    got_class, chosen, notes = _defaults(scene, drop)
+    assert got_class == flow_class
+    own = load_scene(scene).raw["sph"]
+    for slot in drop:
+        assert chosen[slot]["name"] == own[slot]["name"], slot
+        assert all(chosen[slot].get(k) == v for k, v in own[slot].items() if k in chosen[slot]), slot
+    (note,) = notes
+    assert f"flow class, {flow_class!r}" in note and all(f"{slot} = " in note for slot in drop)
+
+
+def test_naming_a_scheme_slot_keeps_the_scene_as_written():
+    cls, chosen, notes = _defaults(ROOT / "examples/cavity/re100.toml", ("shifting",))
+    assert (cls, chosen, notes) == (None, {}, [])
+    cls, chosen, notes = _defaults(ROOT / "examples/cavity/re100.toml", ())
+    assert (cls, chosen, notes) == (None, {}, [])
+
+
+FC = ROOT / "examples/flow_classes"
+
+
+def test_morris_walls_holding_a_weight_are_warned():
+    (w,) = _notes(FC / "hydrostatic.toml", 'wall.tank.model={name="morris"}')
+    assert "holds the fluid's weight" in w and 'name = "adami"' in w
+    # the examples' own walls: Adami under gravity; Morris beside a body force along the walls (Poiseuille)
+    for scene in ("hydrostatic", "two_layer", "couette", "sound_pulse"):
+        assert _notes(FC / f"{scene}.toml") == [], scene
+    assert _notes(ROOT / "examples/poiseuille/scene.toml") == []
+
+
+def test_several_fluids_without_their_recipe_are_warned():
+    (w,) = _notes(FC / "two_layer.toml", 'sph.density={name="multiphase_continuity"}',
+                  'sph.density_diffusion={name="delta_sph", delta=0.1}')
+    assert "symmetric pressure gradient" in w and "colagrossi_landrini" in w
+    (w,) = _notes(FC / "two_layer.toml", 'sph.density={name="multiphase_continuity"}',
+                  'sph.pressure_gradient={name="colagrossi_landrini"}')
+    assert "without density diffusion" in w
+    assert _notes(ROOT / "examples/lock_exchange/scene.toml") == []
+
+
+def _flow_classes():
+    spec = importlib.util.spec_from_file_location("fc_compare", FC / "compare.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_start_up_couette_with_the_confined_defaults(tmp_path):
+    """The bare Couette scene (defaults: summation + shifting) against the exact series, to t = 1 s
+    (measured: L1 of u 1.03 % at t = 0.25 s, 0.80 % at 1 s)."""
+    from quanta.bench.study import Case, run_case
+
+    o = run_case(FC / "couette.toml", Case("couette", ["run.end_time=1.0"]), tmp_path / "couette.h5")
+    e = _flow_classes().errors(o.path)
+    assert o.stable and e["worst L1 u"] < 0.015 and e["L1 u at t = 1"] < 0.01, e
+
+
+@pytest.mark.validation
+def test_every_flow_class_default_on_its_exact_case(tmp_path):
+    """examples/flow_classes: each bare scene with its class's default scheme against its exact solution
+    (measured: Couette 1.03 % worst L1 of u; column at rest 0.78 % L1 of p, speeds 0.35 % of sqrt(g H);
+    two layers 6.4 %, 2.0 %; sound pulse speed +0.51 %, 91 % of the peak kept)."""
+    rows = {name: e for name, o, e in _flow_classes().run_all(tmp_path)}
+    assert rows["couette"]["worst L1 u"] < 0.015
+    assert rows["hydrostatic"]["L1 p (mean, second half)"] < 0.015
+    assert rows["hydrostatic"]["max speed / sqrt(g H) (second half)"] < 0.01
+    assert rows["two_layer"]["L1 p (mean, second half)"] < 0.10
+    assert rows["two_layer"]["max speed / sqrt(g H) (second half)"] < 0.05
+    assert abs(rows["sound_pulse"]["speed error"]) < 0.015 and rows["sound_pulse"]["peak kept"] > 0.85

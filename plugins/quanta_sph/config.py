@@ -151,7 +151,10 @@ class SPHTable(Params):
     and the phase's step factors and blow-up limits."""
 
     kernel: dict[str, Any] = Field(description='e.g. {name = "cubic_spline"}')
-    density: dict[str, Any] = Field(default_factory=lambda: {"name": "continuity"})
+    density: dict[str, Any] = Field(default_factory=lambda: {"name": "continuity"},
+                                    description="default: where the scene names no scheme slot (density, density_diffusion, "
+                                                "pressure_gradient, shifting, velocity_correction), its flow class's recipe "
+                                                "(quanta_sph/recipes.py, docs/recipes.md); else continuity")
     eos: dict[str, Any] = Field(description='e.g. {name = "tait", c0 = 10.0}')
     density_diffusion: dict[str, Any] | None = Field(None, description='e.g. {name = "delta_sph", delta = 0.1}')
     pressure_gradient: dict[str, Any] = Field(default_factory=lambda: {"name": "symmetric"},
@@ -197,6 +200,8 @@ class SPHConfig:
     fluid_e: list[np.ndarray] = field(default_factory=list)     # initial specific internal energies (n,)
     zones: list = field(default_factory=list)                    # open boundaries (quanta_sph.zones.ZoneGeometry)
     fluid_zone: list[np.ndarray] = field(default_factory=list)  # per fluid particle: 0, or its zone's index + 1
+    flow_class: str | None = None                                # the class whose default schemes were filled in
+    chosen: dict = field(default_factory=dict)                   # slot -> table filled in by default (recipes.py)
 
     @property
     def spacing(self) -> float:
@@ -210,12 +215,14 @@ def _inside(lo, hi, blo, bhi, tol):
 def validate_sph(sub: dict, core, registry, file: str):
     """Validate the SPH tables of a scene.  Returns ``(SPHConfig or None, problems)``."""
     problems: list[Problem] = []
+    chosen, flow_class, decided = {}, None, True
     if "sph" not in sub:
         problems.append(Problem(file, "sph", MISSING,
                                 'required table: [sph] with kernel = {name = "cubic_spline"}, eos = {name = "tait", c0 = ...}'))
         table = None
     else:
-        table, p = validate_model(sub["sph"], SPHTable, "sph", file)
+        raw_sph, chosen, flow_class, decided = _raw_defaults(sub, registry)
+        table, p = validate_model(raw_sph, SPHTable, "sph", file)
         problems += p
     components: dict[str, Any] = {}
     if table is not None:
@@ -500,7 +507,44 @@ def validate_sph(sub: dict, core, registry, file: str):
 
     if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
         return None, problems
-    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone), problems
+    if not decided:  # one liquid, no scheme named: its class from the particles (recipes.py)
+        from .recipes import RECIPES, liquid_class
+
+        flow_class = liquid_class(fluid_x, fluid_zone, [f.fill.spacing ** 2 for f in fluids], walls, box, per,
+                                  components["kernel"], table.h_over_dx * dx)
+        chosen = RECIPES[flow_class]
+        for slot, raw in chosen.items():
+            comp, p = validate_slot(raw, slot, f"sph.{slot}", registry, file)
+            problems += p
+            components[slot] = comp
+        table = table.model_copy(update=chosen)
+        if problems:
+            return None, problems
+    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone,
+                     flow_class, dict(chosen)), problems
+
+
+def _raw_defaults(sub, registry):
+    """``[sph]`` with the scheme slots its flow class gets by default filled in where they can be told from
+    the tables alone (recipes.py); returns ``(table, chosen, class, decided)``."""
+    from .recipes import raw_defaults
+
+    raw_sph = sub["sph"]
+    if not isinstance(raw_sph, dict):
+        return raw_sph, {}, None, True
+    eos_cls = None
+    eos = raw_sph.get("eos")
+    if isinstance(eos, dict) and isinstance(eos.get("name"), str):
+        try:
+            eos_cls = registry.get("eos", eos["name"])
+        except Exception:  # an unknown name: reported by the slot's own validation
+            eos_cls = None
+    raw_fluids = sub.get("fluid", [])
+    raw_fluids = [raw_fluids] if isinstance(raw_fluids, dict) else raw_fluids if isinstance(raw_fluids, list) else []
+    nus = [f.get("nu", 0.0) for f in raw_fluids if isinstance(f, dict)]
+    inviscid = all(isinstance(nu, (int, float)) and nu == 0 for nu in nus)
+    chosen, flow_class, decided = raw_defaults(raw_sph, len(raw_fluids), eos_cls, inviscid)
+    return ({**raw_sph, **chosen} if chosen else raw_sph), chosen, flow_class, decided
 
 
 def _model_tables(sub, key, config, role, registry, file):

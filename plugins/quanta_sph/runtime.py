@@ -513,8 +513,11 @@ class SPHRuntime(Phase):
     LATTICE_H_MIN = {"wendland_c2": 2.0}
 
     def notes(self) -> list[str]:
-        """Warnings on component combinations measured to fail (docs/recipes.md)."""
-        out = []
+        """The schemes filled in by default, and warnings on component combinations measured to fail
+        (docs/recipes.md)."""
+        from .recipes import describe
+
+        out = [describe(self.cfg.flow_class, self.cfg.chosen)] if self.cfg.chosen else []
         t = self.cfg.table
         kernel = self.kernel.name
         h_min = self.LATTICE_H_MIN.get(kernel)
@@ -522,6 +525,23 @@ class SPHRuntime(Phase):
             out.append(f"warning: [sph].kernel {kernel} with h_over_dx = {t.h_over_dx:g}: a particle lattice under "
                        f"pressure is unstable with this kernel below h = {h_min:g} dx (measured by quanta bench "
                        f"sph-lattice-stability; docs/stability.md); use h_over_dx = {h_min:g}")
+        g = np.array(getattr(getattr(self.body_force, "params", None), "acceleration", (0.0, 0.0)), float)
+        if self.body_force is not None and np.hypot(*g) > 0:
+            for ws in self.cfg.walls:  # an evolving wall pressure holding up a fluid's weight
+                m = ws.model
+                if m.in_pressure and not m.extrapolates and len(ws.normal) and \
+                        np.abs(ws.normal @ g).max() > 0.1 * np.hypot(*g):
+                    out.append(f"warning: wall {ws.config.name!r} ({m.name}) holds the fluid's weight with an evolving "
+                               "wall density: measured 8.0 % L1 pressure error in a column at rest against 0.78 % with "
+                               "{name = \"adami\"} (extrapolated pressure; examples/flow_classes, docs/recipes.md)")
+        if len(self.cfg.fluids) > 1 and self.pressure_gradient.name == "symmetric":
+            out.append("warning: several fluids with the symmetric pressure gradient: measured to break a two-layer "
+                       "column at rest (L1 pressure error 19 %, speeds of 0.6 sqrt(g H); examples/flow_classes, "
+                       'docs/recipes.md); use pressure_gradient = {name = "colagrossi_landrini"}')
+        if len(self.cfg.fluids) > 1 and self.diffusion is None and not self.summation:
+            out.append("warning: several fluids without density diffusion: measured 97 % L1 pressure error in a "
+                       'two-layer column at rest (examples/flow_classes); add density_diffusion = {name = "delta_sph", '
+                       "delta = 0.1}")
         # a liquid (weakly compressible EOS) periodic on every side, without walls or zones: a shear flow there
         if not (all(self.per) and not self.wall_models and self.zones is None and self.eos.name in ("tait", "linear")):
             return out
