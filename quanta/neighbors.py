@@ -147,8 +147,22 @@ def cell_pairs(x, cell_start, ncx, ncy, per_x, per_y, lx, ly, r2max):
     return res
 
 
-@njit(cache=True, parallel=True)
 def take_rows(src, order, dst):
-    """dst[i] = src[order[i]] for 1-D or 2-D arrays (parallel)."""
+    """dst[i] = src[order[i]] for 1-D or 2-D arrays (parallel).  Two loops with explicit indices: the
+    row-slice form ``dst[i] = src[order[i]]`` on 2-D arrays took 2.7 s to compile cold (0.3 s this way)."""
+    (_take_rows_2d if src.ndim == 2 else _take_rows_1d)(src, order, dst)
+
+
+@njit(cache=True, parallel=True)
+def _take_rows_1d(src, order, dst):
     for i in prange(order.shape[0]):
         dst[i] = src[order[i]]
+
+
+@njit(cache=True, parallel=True)
+def _take_rows_2d(src, order, dst):
+    k = src.shape[1]
+    for i in prange(order.shape[0]):
+        j = order[i]
+        for c in range(k):
+            dst[i, c] = src[j, c]
