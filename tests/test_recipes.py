@@ -2,11 +2,11 @@
 Taylor-Green measurement behind them (-m validation)."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
 
+from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
@@ -37,10 +37,7 @@ def test_combinations_measured_to_fail_are_warned():
 
 
 def _compare():
-    spec = importlib.util.spec_from_file_location("tg_compare", ROOT / "examples/taylor_green/compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_example("taylor_green")
 
 
 @pytest.mark.validation
@@ -120,10 +117,7 @@ def test_several_fluids_without_their_recipe_are_warned():
 
 
 def _flow_classes():
-    spec = importlib.util.spec_from_file_location("fc_compare", FC / "compare.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_example("flow_classes")
 
 
 def test_start_up_couette_with_the_confined_defaults(tmp_path):

@@ -69,6 +69,11 @@ def _same_run(a, b):
 def _kill_and_resume(name, tmp_path, n_kills):
     scene, ov = SCENES[name]
     ref = tmp_path / "ref.h5"
+    # every process below loads the compiled loops from numba's cache: a process that compiles them itself
+    # can differ from one that loads them at round-off (measured: 1e-11 in the first delta-SPH density rate
+    # of the lock exchange; docs/design.md), which made this test fail when its reference compiled cold
+    r = _child(scene, tmp_path / "warm-up.h5", ov + ["run.end_time=1e-9"])
+    assert r.returncode == 0, r.stderr
     r = _child(scene, ref, ov)
     assert r.returncode == 0, r.stderr
     steps = int(quanta.load(ref).steps[-1])

@@ -129,11 +129,10 @@ CLASS = {"couette": "confined", "hydrostatic": "free surface", "two_layer": "sev
 
 
 def errors(path) -> dict:
-    run = quanta.load(path)
-    name = Path(run.scene_path).stem if getattr(run, "scene_path", None) else Path(path).stem
+    name = Path(path).stem
     for key in CASES:
         if key in name:
-            return CASES[key](run)
+            return CASES[key](quanta.load(path))
     raise SystemExit(f"{path}: no case named in the file name (one of {', '.join(CASES)})")
 
 
