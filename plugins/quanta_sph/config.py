@@ -534,11 +534,8 @@ def _raw_defaults(sub, registry):
         return raw_sph, {}, None, True
     eos_cls = None
     eos = raw_sph.get("eos")
-    if isinstance(eos, dict) and isinstance(eos.get("name"), str):
-        try:
-            eos_cls = registry.get("eos", eos["name"])
-        except Exception:  # an unknown name: reported by the slot's own validation
-            eos_cls = None
+    if isinstance(eos, dict) and isinstance(eos.get("name"), str) and registry.has("eos", eos["name"]):
+        eos_cls = registry.get("eos", eos["name"])  # (an unknown name is reported by the slot's own validation)
     raw_fluids = sub.get("fluid", [])
     raw_fluids = [raw_fluids] if isinstance(raw_fluids, dict) else raw_fluids if isinstance(raw_fluids, list) else []
     nus = [f.get("nu", 0.0) for f in raw_fluids if isinstance(f, dict)]

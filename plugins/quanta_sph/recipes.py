@@ -44,7 +44,8 @@ GAS_ENERGY = {"energy": {"name": "energy_equation"}, "heat": {"name": "monaghan1
               "smoothing_length": {"name": "density_scaled"}}
 GAS_VISCOSITY = {"name": "artificial", "alpha": 1.0, "beta": 2.0}
 
-#: a fluid particle whose kernel sum of volumes (fluid, walls, zones) is below this has a free surface in its support
+#: a fluid particle away from the walls whose kernel sum of fluid (and zone) volumes is below this has a free
+#: surface in its support
 FILLED = 0.8
 
 
@@ -60,8 +61,8 @@ def raw_defaults(raw_sph: dict, n_fluids: int, eos_cls, inviscid: bool) -> tuple
     if eos_cls is not None and getattr(eos_cls, "needs_energy", False):
         if not named & set(ENERGY):
             out.update(GAS_ENERGY)
-        if "viscosity" not in named and inviscid:
-            out["viscosity"] = GAS_VISCOSITY
+            if "viscosity" not in named and inviscid:  # the shock-capturing part of the same recipe
+                out["viscosity"] = GAS_VISCOSITY
         if scheme_free:
             out.update(RECIPES["compressible gas"])
         return out, "compressible gas" if out else None, True
@@ -128,5 +129,5 @@ def describe(flow_class: str, chosen: dict) -> str:
     for slot, table in chosen.items():
         prm = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in table.items() if k != "name")
         parts.append(f"{slot} = {table['name']}" + (f" ({prm})" if prm else ""))
-    return (f"defaults: the scene names no {'energy or ' if flow_class == 'compressible gas' else ''}density scheme; "
-            f"chosen for its flow class, {flow_class!r}, as measured in docs/recipes.md: " + "; ".join(parts))
+    return (f"defaults: scheme slots the scene leaves out, filled for its flow class, {flow_class!r}, as measured "
+            "in docs/recipes.md: " + "; ".join(parts))
