@@ -444,7 +444,9 @@ def advance(x, v, th, om, r, m, inertia, inv_m, inv_i, motion, vpres, fext, mext
             break
     else:
         code, idx = OK, -1
-    if steps % 2 == 1:
-        cj_a[:, :] = cj_b
-        cs_a[:, :] = cs_b
+    if steps % 2 == 1:  # explicit loops: the slice assignment cj_a[:, :] = cj_b compiled for 2.8 s cold
+        for p in range(cj_a.shape[0]):
+            for k in range(K):
+                cj_a[p, k] = cj_b[p, k]
+                cs_a[p, k] = cs_b[p, k]
     return steps, t, code, idx, nbreak, worst, dt
