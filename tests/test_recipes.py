@@ -106,6 +106,12 @@ def test_morris_walls_holding_a_weight_are_warned():
     assert _notes(ROOT / "examples/poiseuille/scene.toml") == []
 
 
+def test_shifting_with_a_free_surface_is_warned():
+    (w,) = _notes(FC / "hydrostatic.toml", 'sph.shifting={name="shifting", coefficient=0.25}')
+    assert "shifting with a free surface" in w
+    assert _notes(ROOT / "examples/cavity/re100.toml") == []  # shifting, confined: not warned
+
+
 def test_several_fluids_without_their_recipe_are_warned():
     (w,) = _notes(FC / "two_layer.toml", 'sph.density={name="multiphase_continuity"}',
                   'sph.density_diffusion={name="delta_sph", delta=0.1}')

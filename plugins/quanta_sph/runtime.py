@@ -534,6 +534,11 @@ class SPHRuntime(Phase):
                     out.append(f"warning: wall {ws.config.name!r} ({m.name}) holds the fluid's weight with an evolving "
                                "wall density: measured 8.0 % L1 pressure error in a column at rest against 0.78 % with "
                                "{name = \"adami\"} (extrapolated pressure; examples/flow_classes, docs/recipes.md)")
+        if self.shifting is not None and not self.eos.needs_energy and self._free_surface():
+            out.append("warning: particle shifting with a free surface: it has no free-surface treatment here and "
+                       "pushes the surface particles outward (measured: a column at rest, examples/flow_classes/"
+                       "hydrostatic.toml with shifting 0.25, threw a particle out of the box at t = 0.095 s); "
+                       "drop [sph].shifting")
         if len(self.cfg.fluids) > 1 and self.pressure_gradient.name == "symmetric":
             out.append("warning: several fluids with the symmetric pressure gradient: measured to break a two-layer "
                        "column at rest (L1 pressure error 19 %, speeds of 0.6 sqrt(g H); examples/flow_classes, "
@@ -555,6 +560,14 @@ class SPHRuntime(Phase):
                        "surface: measured to break up a shear flow (Taylor-Green, docs/recipes.md); use continuity "
                        "with delta_sph and shifting")
         return out
+
+    def _free_surface(self) -> bool:
+        """Whether the initial particles leave a kernel away from the walls not filled with fluid (recipes.py)."""
+        from .recipes import free_surface
+
+        c = self.cfg
+        return free_surface(c.fluid_x, c.fluid_zone, [f.fill.spacing ** 2 for f in c.fluids], c.walls,
+                            self.scene.core.domain.box, self.per, self.kernel, self.h)
 
     def component_names(self) -> dict:
         out = {"kernel": f"kernel: {self.kernel.name}", "density": f"density: {self.density.name}",
