@@ -28,7 +28,11 @@ import numpy as np
 import quanta
 
 HERE = Path(__file__).resolve().parent
-G = 9.81
+
+
+def gravity(sc) -> float:
+    """The downward acceleration of the scene's [body_force] (m/s^2)."""
+    return -float(sc.get("body_force", {}).get("acceleration", [0.0, 0.0])[1])
 
 
 def couette_exact(y, t, U=1.0, H=1.0, nu=0.1, terms=200):
@@ -40,13 +44,16 @@ def couette_exact(y, t, U=1.0, H=1.0, nu=0.1, terms=200):
 
 def couette(run) -> dict:
     sc = run.scene()
-    nu = sc["fluid"][0]["nu"]
+    f = sc["fluid"][0]
+    nu = f["nu"]
+    (y0, y1) = f["fill"]["rectangle"][1]
+    U = next(w["velocity"][0] for w in sc["wall"] if any(w.get("velocity", [0.0, 0.0])))
     out = {}
     for i, t in enumerate(run.times):
         if t <= 0:
             continue
-        d = run.frame(i)["fluid"]
-        ue = couette_exact(d["x"][:, 1], t, nu=nu)
+        d = run.frame(i)[f["name"]]
+        ue = couette_exact(d["x"][:, 1] - y0, t, U=U, H=y1 - y0, nu=nu)
         out[f"L1 u at t = {t:g}"] = float(np.abs(d["v"][:, 0] - ue).sum() / np.abs(ue).sum())
     out["worst L1 u"] = max(out.values())
     return out
@@ -55,6 +62,7 @@ def couette(run) -> dict:
 def _hydrostatic(run, exact) -> dict:
     """L1 of p against ``exact(set, y)`` and the largest speed over sqrt(g H), per frame of the second half."""
     sc = run.scene()
+    G = gravity(sc)
     H = max(f["fill"]["rectangle"][1][1] for f in sc["fluid"])
     pb = sc["sph"]["eos"].get("background_pressure", 0.0)
     errs, speeds = [], []
@@ -77,13 +85,16 @@ def _hydrostatic(run, exact) -> dict:
 
 
 def hydrostatic(run) -> dict:
-    f = run.scene()["fluid"][0]
+    sc = run.scene()
+    f, G = sc["fluid"][0], gravity(sc)
     H = f["fill"]["rectangle"][1][1]
     return _hydrostatic(run, lambda name, y: f["rho0"] * G * (H - y))
 
 
 def two_layer(run) -> dict:
-    fl = {f["name"]: f for f in run.scene()["fluid"]}
+    sc = run.scene()
+    G = gravity(sc)
+    fl = {f["name"]: f for f in sc["fluid"]}
     (hv, lt) = sorted(fl.values(), key=lambda f: -f["rho0"])
     yi = hv["fill"]["rectangle"][1][1]
     top = lt["fill"]["rectangle"][1][1]
