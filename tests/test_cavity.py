@@ -44,7 +44,7 @@ def test_cavity_re1_coarse(tmp_path):
     e = compare.errors(out, fd_n=64)
     assert e["fd"] < 0.07, e  # measured 5.9 % at 20 x 20 (2.0 % at the default 40 x 40)
     compare.plot(out, tmp_path / "cavity.png", fd_n=64)
-    floor = compare.floor(out)  # the FD solution itself, on this lattice, through the same interpolation
+    floor = compare.floor(out, fd_n=64)  # the FD solution itself, on this lattice, through the same interpolation
     assert "ghia" not in floor and 0 < floor["fd"] < e["fd"] + 0.02, (floor, e)
 
 

@@ -155,7 +155,7 @@ def plot(path, out_png, fd_n=128, average_last: int = 0):
     plt.close(fig)
 
 
-def floor(path) -> dict:
+def floor(path, fd_n=128) -> dict:
     """The error of the scoring itself: the FD solution sampled at the run's initial fill lattice
     (cell centres of its fill rectangle at its spacing, rho = rho0) and interpolated to Ghia's points
     as :func:`errors` interpolates a run.  A run cannot be expected to score much below it."""
@@ -167,7 +167,7 @@ def floor(path) -> dict:
     g = (np.arange(n) + 0.5) / n
     X, Y = np.meshgrid(g, g, indexing="ij")
     x = np.column_stack([X.ravel(), Y.ravel()])
-    fd = fd_reference(pr["re"])
+    fd = fd_reference(pr["re"], fd_n)
     from quanta.registry import Registry
 
     kernel = Registry().get("kernel", pr["kernel"])
