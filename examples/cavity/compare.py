@@ -73,19 +73,26 @@ def fd_reference(re, n=128):
     return sol
 
 
+def centre_lines(pr, x, vx, vy, m, rho):
+    """Particle velocities (over U) interpolated to Ghia's points on the two centre lines, the way a
+    run is scored: ``(ys, u, xs, v)``."""
+    from quanta.registry import Registry
+
+    ys, xs, _, _ = points(pr["re"])
+    L, U = pr["L"], pr["U"]
+    kernel = Registry().get("kernel", pr["kernel"])
+    pu = np.column_stack([np.full_like(ys, 0.5), ys]) * L + [pr["x0"], pr["y0"]]
+    pv = np.column_stack([xs, np.full_like(xs, 0.5)]) * L + [pr["x0"], pr["y0"]]
+    u = sph_interpolate(x, vx, m, rho, pu, pr["h"], kernel) / U
+    v = sph_interpolate(x, vy, m, rho, pv, pr["h"], kernel) / U
+    return ys, u, xs, v
+
+
 def sph_profiles(path, frame=-1):
     run = quanta.load(path)
     pr = problem(run)
     d = run.frame(frame)["fluid"]
-    ys, xs, _, _ = points(pr["re"])
-    L, U = pr["L"], pr["U"]
-    from quanta.registry import Registry
-
-    kernel = Registry().get("kernel", pr["kernel"])
-    pu = np.column_stack([np.full_like(ys, 0.5), ys]) * L + [pr["x0"], pr["y0"]]
-    pv = np.column_stack([xs, np.full_like(xs, 0.5)]) * L + [pr["x0"], pr["y0"]]
-    u = sph_interpolate(d["x"], d["v"][:, 0], d["m"], d["rho"], pu, pr["h"], kernel) / U
-    v = sph_interpolate(d["x"], d["v"][:, 1], d["m"], d["rho"], pv, pr["h"], kernel) / U
+    ys, u, xs, v = centre_lines(pr, d["x"], d["v"][:, 0], d["v"][:, 1], d["m"], d["rho"])
     return pr, run.times[frame], ys, u, xs, v
 
 
@@ -111,12 +118,16 @@ def errors(path, frame=-1, fd_n=128, average_last: int = 0) -> dict:
         pr, t, ys, u, xs, v = averaged_profiles(path, average_last)
     else:
         pr, t, ys, u, xs, v = sph_profiles(path, frame)
-    out = {"t": float(t), "re": pr["re"]}
-    re = round(pr["re"])
-    if re in GHIA_RE:
-        _, _, iu, iv = points(re)
-        out["ghia"] = rms(np.r_[u - U_TABLE[f"u_Re{re}"][iu], v - V_TABLE[f"v_Re{re}"][iv]])
-    fd = fd_reference(pr["re"], fd_n)
+    return {"t": float(t), "re": pr["re"], **score(pr["re"], ys, u, xs, v, fd_n)}
+
+
+def score(re, ys, u, xs, v, fd_n=128) -> dict:
+    """RMS of centre-line profiles against Ghia (at Re = 100, 400) and the FD reference."""
+    out = {}
+    if round(re) in GHIA_RE:
+        _, _, iu, iv = points(round(re))
+        out["ghia"] = rms(np.r_[u - U_TABLE[f"u_Re{round(re)}"][iu], v - V_TABLE[f"v_Re{round(re)}"][iv]])
+    fd = fd_reference(re, fd_n)
     out["fd"] = rms(np.r_[u - fd.u_at(np.full_like(ys, 0.5), ys), v - fd.v_at(xs, np.full_like(xs, 0.5))])
     return out
 
@@ -162,28 +173,15 @@ def floor(path, fd_n=128) -> dict:
     run = quanta.load(path)
     pr = problem(run)
     fluid = run.scene()["fluid"][0]
-    dx = fluid["fill"]["spacing"]
-    n = max(1, round(pr["L"] / dx))
+    n = max(1, round(pr["L"] / fluid["fill"]["spacing"]))
     g = (np.arange(n) + 0.5) / n
     X, Y = np.meshgrid(g, g, indexing="ij")
-    x = np.column_stack([X.ravel(), Y.ravel()])
     fd = fd_reference(pr["re"], fd_n)
-    from quanta.registry import Registry
-
-    kernel = Registry().get("kernel", pr["kernel"])
-    ys, xs, iu, iv = points(pr["re"])
-    m = np.full(len(x), 1.0 / n**2)
-    rho = np.ones(len(x))
-    h = pr["h"] / pr["L"]
-    pu = np.column_stack([np.full_like(ys, 0.5), ys])
-    pv = np.column_stack([xs, np.full_like(xs, 0.5)])
-    u = sph_interpolate(x, fd.u_at(x[:, 0], x[:, 1]), m, rho, pu, h, kernel)
-    v = sph_interpolate(x, fd.v_at(x[:, 0], x[:, 1]), m, rho, pv, h, kernel)
-    out = {"fd": rms(np.r_[u - fd.u_at(np.full_like(ys, 0.5), ys), v - fd.v_at(xs, np.full_like(xs, 0.5))])}
-    re = round(pr["re"])
-    if re in GHIA_RE:
-        out["ghia"] = rms(np.r_[u - U_TABLE[f"u_Re{re}"][iu], v - V_TABLE[f"v_Re{re}"][iv]])
-    return out
+    x = np.column_stack([X.ravel(), Y.ravel()]) * pr["L"] + [pr["x0"], pr["y0"]]
+    vol = np.full(n * n, (pr["L"] / n) ** 2)
+    ys, u, xs, v = centre_lines(pr, x, fd.u_at(X.ravel(), Y.ravel()) * pr["U"], fd.v_at(X.ravel(), Y.ravel()) * pr["U"],
+                                vol, np.ones(n * n))
+    return score(pr["re"], ys, u, xs, v, fd_n)
 
 
 #: each choice of the study: label -> overrides of re100.toml
