@@ -566,6 +566,8 @@ class SPHRuntime(Phase):
         from .recipes import free_surface
 
         c = self.cfg
+        if c.flow_class in ("free surface", "confined"):  # the defaults' choice was made by this very test
+            return c.flow_class == "free surface"
         return free_surface(c.fluid_x, c.fluid_zone, [f.fill.spacing ** 2 for f in c.fluids], c.walls,
                             self.scene.core.domain.box, self.per, self.kernel, self.h)
 
