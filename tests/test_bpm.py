@@ -97,6 +97,36 @@ def test_contact_bond_replaces_the_contact_until_it_breaks():
     assert res.status == "completed" and len(sim.phases[0].cracks) >= 2
 
 
+def _final_state(scene: dict, serial: bool, monkeypatch) -> dict:
+    import quanta_bpm.assembly as assembly
+
+    monkeypatch.setattr(assembly, "SERIAL_BELOW", 10**9 if serial else 0)
+    sim = Simulation(Scene.from_dict(scene))
+    sim.run(progress=False)
+    asm = sim.phases[0].asm
+    assert (asm.k is assembly.K) != serial
+    return {"x": asm.x, "v": asm.v, "th": asm.th, "om": asm.om, "F": asm.F, "cj": asm.cj, "cs": asm.cs,
+            "state": asm.bonds.state, "fn": asm.bonds.s["fn"], "steps": np.array([sim.step])}
+
+
+def test_serial_kernels_step_bitwise_like_the_parallel_ones(monkeypatch):
+    """Small assemblies step with the serial copy of the kernels: the same numbers, bit for bit, through
+    bond breaking (the pulled bar) and a genesis packing's contacts."""
+    packing = {
+        "run": {"end_time": 5e-6, "progress": False},
+        "domain": {"box": [[-0.01, 0.02], [-0.01, 0.02]]},
+        "bpm": {"contact": {"name": "linear", "kn": 1e9, "ks": 1e9, "friction": 0.5}},
+        "solid": [{"name": "rock", "density": 2650.0, "velocity": [0.5, -0.2],
+                   "genesis": {"name": "potyondy_cundall", "box": [[0.0, 0.006], [0.0, 0.006]], "r_min": 0.0003,
+                               "r_max": 0.0005, "seed": 4, "max_steps": 2000}}],
+    }
+    for scene in (pull_scene(), packing):
+        a = _final_state(scene, True, monkeypatch)
+        b = _final_state(scene, False, monkeypatch)
+        for key in a:
+            assert np.array_equal(a[key], b[key]), key
+
+
 @pytest.mark.parametrize("change,key", [
     (lambda s: s["solid"][0]["group"][0].update(region=[[5, 6], [5, 6]]), "solid[0].group[0].region"),
     (lambda s: s["solid"][0]["group"][1].update(force=[1.0, 0.0]), "solid[0].group[1]"),

@@ -8,14 +8,40 @@ the damping so that the stored velocity is the on-time one.
 """
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 import numpy as np
 
+import quanta.neighbors
+from quanta.compile import compile_module
 from quanta.neighbors import CellGrid
 
 from . import kernels as K
 
 #: contact slots per particle (a disc in a 2-D packing touches at most about 7 others)
 SLOTS = 12
+
+#: assemblies of fewer discs than this step with :func:`serial_kernels`: at 120 discs two threads gain
+#: 8 % over one (4.3 against 4.0 M particle-steps/s, ``quanta bench bpm-throughput``), and numba's
+#: parallel loops cost about 2.4 s more to compile each (6 s of a coupled example's cold start, where
+#: the solid is one disc or a hundred)
+SERIAL_BELOW = 500
+
+
+@functools.cache
+def serial_kernels():
+    """:mod:`quanta_bpm.kernels` compiled without ``parallel=True`` (its own source with that flag off,
+    through :func:`quanta.compile.compile_module`, so it is cached as a module of its own)."""
+    source = Path(K.__file__).read_text(encoding="utf-8")
+    return compile_module(source.replace("parallel=True", "parallel=False"), depends_on=(K, quanta.neighbors),
+                          prefix="quanta_bpm_serial")
+
+
+def kernels_for(n: int, serial: bool | None = None):
+    """The kernels module an assembly of ``n`` discs steps with: serial below :data:`SERIAL_BELOW`
+    unless ``serial`` says otherwise."""
+    return serial_kernels() if (n < SERIAL_BELOW if serial is None else serial) else K
 
 _BOND_CONST = ("knA", "ksA", "kr", "area", "zsec", "sig_c", "tau_c", "d0", "ai", "aj", "phi0", "th0i", "th0j")
 _BOND_STATE = ("fn", "fs", "mb", "sig", "tau", "fx", "fy", "mi", "mj", "tbreak")
@@ -64,11 +90,14 @@ class Assembly:
         kn, ks, mu: the contact law (N/m, N/m, -).
         cell: the cell-grid spacing (m); default 1.05 x the largest diameter (cells must hold
             every disc that can touch, so give it when the radii will grow).
+        serial: step with the serial copy of the kernels (default: below :data:`SERIAL_BELOW` discs).
     """
 
-    def __init__(self, x, r, m, inertia, box, kn, ks, mu, cell=None):
+    def __init__(self, x, r, m, inertia, box, kn, ks, mu, cell=None, serial: bool | None = None):
         n = x.shape[0]
         self.n = n
+        #: the compiled loops: :mod:`quanta_bpm.kernels` or its serial copy (same source, same results)
+        self.k = kernels_for(n, serial)
         self.x = np.ascontiguousarray(x, np.float64)
         self.r = np.ascontiguousarray(r, np.float64)
         self.m = np.ascontiguousarray(m, np.float64)
@@ -123,7 +152,7 @@ class Assembly:
 
     def set_bonds(self, bonds: Bonds):
         self.bonds = bonds
-        self.bstart, self.bidx, self.bside = K.build_bond_csr(self.n, bonds.i, bonds.j)
+        self.bstart, self.bidx, self.bside = self.k.build_bond_csr(self.n, bonds.i, bonds.j)
 
     def set_damping(self, alpha: float, visc: float):
         self.alpha, self.visc = float(alpha), float(visc)
@@ -136,19 +165,18 @@ class Assembly:
         b = self.bonds
         c, s = b.c, b.s
         if b.n:
-            self.new_breaks = K.bond_forces(self.x, self.th, b.i, b.j, b.state, c["knA"], c["ksA"], c["kr"], c["area"],
-                                            c["zsec"], c["sig_c"], c["tau_c"], c["d0"], c["ai"], c["aj"], c["phi0"],
-                                            c["th0i"], c["th0j"], s["fn"], s["fs"], s["mb"], s["sig"], s["tau"],
-                                            s["fx"], s["fy"], s["mi"], s["mj"], s["tbreak"], b.xbreak, self.time)
+            self.new_breaks = self.k.bond_forces(
+                self.x, self.th, b.i, b.j, b.state, c["knA"], c["ksA"], c["kr"], c["area"], c["zsec"], c["sig_c"],
+                c["tau_c"], c["d0"], c["ai"], c["aj"], c["phi0"], c["th0i"], c["th0j"], s["fn"], s["fs"], s["mb"],
+                s["sig"], s["tau"], s["fx"], s["fy"], s["mi"], s["mj"], s["tbreak"], b.xbreak, self.time)
         self._cj, self.cj = self.cj, self._cj
         self._cs, self.cs = self.cs, self._cs
-        self.worst = K.particle_forces(self.x, self.v, self.om, self.r, self.fext, self.mext, self.order, g.cell_start,
-                                       g.lo, g.inv_cell, g.n[0], g.n[1], self.bstart, self.bidx, self.bside, b.i, b.j,
-                                       b.state, b.contact, s["fx"], s["fy"], s["mi"], s["mj"], c["knA"], c["ksA"],
-                                       c["kr"], c["ai"], c["aj"], self.kn, self.ks, self.mu, self._cj, self._cs,
-                                       self.cj, self.cs, self.wp, self.wn, self.wkn, self.wzeta, self.wv, self.m,
-                                       self.fwall,
-                                       self.F, self.M, self.kt, self.krot, self.fmag, dt)
+        self.worst = self.k.particle_forces(
+            self.x, self.v, self.om, self.r, self.fext, self.mext, self.order, g.cell_start, g.lo, g.inv_cell,
+            g.n[0], g.n[1], self.bstart, self.bidx, self.bside, b.i, b.j, b.state, b.contact, s["fx"], s["fy"],
+            s["mi"], s["mj"], c["knA"], c["ksA"], c["kr"], c["ai"], c["aj"], self.kn, self.ks, self.mu, self._cj,
+            self._cs, self.cj, self.cs, self.wp, self.wn, self.wkn, self.wzeta, self.wv, self.m, self.fwall,
+            self.F, self.M, self.kt, self.krot, self.fmag, dt)
 
     def advance(self, t_end: float, max_steps: int, safety: float, dt_fixed: float = 0.0, dt_max: float = np.inf,
                 box=None, reach=None):
@@ -159,7 +187,7 @@ class Assembly:
         g, b = self.grid, self.bonds
         c, s = b.c, b.s
         lo, hi = (np.array([-np.inf, -np.inf]), np.array([np.inf, np.inf])) if box is None else box
-        steps, t, code, idx, nbreak, worst, dt = K.advance(
+        steps, t, code, idx, nbreak, worst, dt = self.k.advance(
             self.x, self.v, self.th, self.om, self.r, self.m, self.inertia, self.inv_m, self.inv_i, self.motion,
             self.vpres, self.fext, self.mext, self.F, self.M, self.kt, self.krot, self.fmag, self.order, g.cell_start, g.lo,
             g.inv_cell, g.n[0], g.n[1], b.i, b.j, b.state, c["knA"], c["ksA"], c["kr"], c["area"], c["zsec"],
@@ -174,13 +202,13 @@ class Assembly:
         return steps, code, idx, nbreak, dt
 
     def predict(self, dt: float):
-        K.kick_drift(self.x, self.v, self.th, self.om, self.F, self.M, self.inv_m, self.inv_i, self.motion, self.vpres,
-                     self.alpha, self.visc, dt)
+        self.k.kick_drift(self.x, self.v, self.th, self.om, self.F, self.M, self.inv_m, self.inv_i, self.motion,
+                          self.vpres, self.alpha, self.visc, dt)
         if self.wp.shape[0]:
             self.wp += dt * self.wv
 
     def correct(self, dt: float):
-        K.kick(self.v, self.om, self.F, self.M, self.inv_m, self.inv_i, self.motion, self.alpha, self.visc, dt)
+        self.k.kick(self.v, self.om, self.F, self.M, self.inv_m, self.inv_i, self.motion, self.alpha, self.visc, dt)
 
     def step(self, dt: float):
         self.predict(dt)
@@ -191,7 +219,7 @@ class Assembly:
     # -- measures ----------------------------------------------------------------------
     def stable_dt(self) -> float:
         """sqrt(m / k) over free particles, k the sum of their springs' stiffnesses (s)."""
-        return float(K.stable_step(self.m, self.inertia, self.kt, self.krot, self.motion, self.r, *self.reach()))
+        return float(self.k.stable_step(self.m, self.inertia, self.kt, self.krot, self.motion, self.r, *self.reach()))
 
     def reach(self) -> tuple[float, float]:
         """Stiffnesses (N/m) of the stiffest single contact a disc may enter, the floor of the
@@ -199,7 +227,7 @@ class Assembly:
         return max(self.kn + self.ks, float(self.wkn.max(initial=0.0))), float(self.ks)
 
     def unbalanced(self) -> float:
-        return float(K.unbalanced_ratio(self.F, self.fmag, self.motion))
+        return float(self.k.unbalanced_ratio(self.F, self.fmag, self.motion))
 
     def contact_counts(self) -> np.ndarray:
         """Contacts plus intact bonds of each particle."""

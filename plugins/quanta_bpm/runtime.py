@@ -276,7 +276,7 @@ class BPMRuntime(Phase):
     def check(self, step: int, time: float) -> None:
         asm = self.asm
         asm.time = time
-        code, i = K.health(asm.x, self.lo, self.hi, asm.worst, asm.cj.shape[1])
+        code, i = asm.k.health(asm.x, self.lo, self.hi, asm.worst, asm.cj.shape[1])
         if code != K.OK:
             raise SimulationError(self._blow_up_message(code, i, step, time))
 
