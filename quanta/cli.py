@@ -1,4 +1,4 @@
-"""The ``quanta`` command line: run | plan | plugins | plot | bench | repair | xdmf."""
+"""The ``quanta`` command line: run | plan | sweep | plugins | plot | bench | repair | xdmf."""
 from __future__ import annotations
 
 import contextlib
@@ -163,6 +163,58 @@ def plan(scene, overrides):
     from .threads import most_threads
 
     click.echo(f"  {throughput.estimate(sim, sim.expected_steps(), most_threads(sim.scene.core.run.threads))}")
+
+
+@main.command()
+@click.argument("scene", type=click.Path(dir_okay=False))
+@click.option("--vary", "vary", multiple=True, metavar="KEY=V1,V2,...",
+              help="a scene key and its values; several --vary: their cartesian product (repeatable)")
+@click.option("--case", "cases", multiple=True, metavar="KEY=V[;KEY=V...]",
+              help="one combination of overrides (repeatable: a list of cases; with --vary, each under every product)")
+@click.option("--seeds", type=click.IntRange(min=0), default=0, metavar="N",
+              help="run each combination with seeds 1..N (every key named seed, or --seed-key)")
+@click.option("--seed-key", "seed_key", multiple=True, metavar="KEY", help="the key(s) --seeds sets (repeatable)")
+@_set_option
+@click.option("-o", "--output", "out", type=click.Path(file_okay=False), default=None,
+              help="folder for the runs and the table (default: SCENE name + _sweep)")
+@click.option("--metric", default=None, metavar="FILE.py[:FUNCTION]",
+              help="figures per run: FUNCTION(run_file) -> {name: value} (default function: metrics)")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="local processes (default: the cores / --threads-per-run)")
+@click.option("--threads-per-run", "threads", type=click.IntRange(min=1), default=1, show_default=True,
+              help="numba threads of each run")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="run on the Dask cluster whose scheduler is at ADDRESS (e.g. tcp://10.0.0.5:8786)")
+@click.option("--timeout", type=float, default=10.0, show_default=True, help="seconds to wait for the scheduler")
+@click.option("--retries", type=click.IntRange(min=0), default=2, show_default=True,
+              help="times a run lost with its worker is run again")
+@click.option("--plot", "plot_y", default=None, metavar="FIGURE",
+              help="plot FIGURE (a table column) against the first varied key (or --x) into OUTPUT/sweep.png")
+@click.option("--x", "plot_x", default=None, metavar="KEY", help="the varied key on the plot's x axis")
+def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, threads, scheduler, timeout, retries,
+          plot_y, plot_x):
+    """Run SCENE under every combination of --vary values (or --case lists), each into its own file named by
+    a hash of its scene, and gather each run's figures (status, steps, wall time, /history's last / min / max,
+    --metric's) into OUTPUT/sweep.csv.  Runs done before (same scene and overrides, file complete) are not
+    run again: a killed sweep resumes."""
+    from .sweep import parse_case, parse_vary, plot_sweep, run_sweep
+
+    varied = parse_vary(vary)
+    listed = [parse_case(c) for c in cases]
+    if not varied and not listed and not seeds:
+        raise QuantaError("nothing to sweep: give --vary KEY=V1,V2,..., --case KEY=V;KEY=V or --seeds N")
+    out = out or Path(scene).stem + "_sweep"
+    res = run_sweep(scene, varied, listed, seeds, seed_key, list(overrides), out, metric, workers, threads,
+                    scheduler, timeout, retries, log=click.echo)
+    click.echo(f"{len(res.rows)} run(s): {res.ran} ran, {res.skipped} done before, {res.failed} not completed; "
+               f"{res.wall:.1f} s; table: {res.table}")
+    if plot_y:
+        x = plot_x or (res.keys[0] if res.keys else None)
+        if x is None:
+            raise QuantaError("--plot needs a varied key for its x axis (--vary or --x)")
+        click.echo(f"plot: {plot_sweep(res.rows, x, plot_y, Path(out) / 'sweep.png', res.keys)}")
+    if res.failed:
+        sys.exit(1)
 
 
 @main.command()

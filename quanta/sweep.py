@@ -1,0 +1,608 @@
+"""Parameter sweeps: one scene run under many sets of ``--set`` overrides, the figures gathered in one table.
+
+``run_sweep(scene, vary={key: [values]}, seeds=5, out="sweep")`` (and ``quanta sweep``) runs the
+cartesian product of the varied values (or a list of cases, or both: each case under every
+product), each combination once per seed, into ``out/run-<id>.h5``, where ``<id>`` is a hash of
+the scene data after the case's overrides: the same scene and overrides give the same file. A
+run's figures go to ``out/run-<id>.json`` (written by the process that ran it, as it finishes) and
+into the table ``out/sweep.csv`` (rewritten after every run); a run whose JSON and run file are
+there from before is not run again, so a sweep killed half way resumes where it stopped.
+
+Figures of each run: its status (``completed``, ``blow-up``, ``refused``, ``failed``), steps, wall
+time, particles; for every ``/history`` column its last, smallest and largest value; and what an
+optional metric function ``metrics(run_file) -> {name: value}`` returns (``--metric
+FILE.py[:FUNCTION]``, e.g. an example's compare script).
+
+Executors: a local process pool (``concurrent.futures``, spawned processes, one numba thread
+per run unless told otherwise) or a Dask cluster (``dask.distributed``) by its scheduler's
+address. A worker process that dies (killed, out of memory) loses only the run it was doing:
+finished runs are on disk, and the lost one is run again (``retries`` times).
+
+The core knows no physics here either: keys, values and figures are the scene's and the metric
+function's.
+"""
+from __future__ import annotations
+
+import csv
+import difflib
+import hashlib
+import importlib.util
+import itertools
+import json
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import QuantaError
+
+#: the figures every row has, in this order, before the varied keys' columns
+RUN_COLUMNS = ("run_id", "file", "status", "message", "steps", "sim_time", "wall_s", "particles")
+#: a run with one of these statuses is done (an interrupted or failed one is run again)
+DONE = ("completed", "blow-up", "refused")
+#: overrides the executor adds to every run; they change neither the physics nor the run's id
+EXECUTION_SETS = ("run.progress=false",)
+
+
+# -- the cases -----------------------------------------------------------------------------------
+def split_values(text: str) -> list[str]:
+    """``"1,2,[0, 1]"`` -> ``["1", "2", "[0, 1]"]``: commas inside brackets, braces or quotes do not split."""
+    out, depth, quote, cur = [], 0, None, []
+    for ch in text:
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+        elif ch in "]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            out.append("".join(cur).strip())
+            cur = []
+            continue
+        cur.append(ch)
+    out.append("".join(cur).strip())
+    return [v for v in out if v]
+
+
+def parse_vary(items) -> dict[str, list[str]]:
+    """``["key=v1,v2", ...]`` -> ``{key: [v1, v2]}`` (a key given twice: its values joined)."""
+    vary: dict[str, list[str]] = {}
+    for item in items:
+        key, sep, values = item.partition("=")
+        key = key.strip()
+        if not sep or not key or not split_values(values):
+            raise QuantaError(f"--vary {item!r}: expected KEY=V1,V2,... (e.g. --vary sph.eos.c0=5,10,20)")
+        vary.setdefault(key, []).extend(split_values(values))
+    return vary
+
+
+def parse_case(text: str) -> list[str]:
+    """``"a.b=1; c.d=2"`` -> ``["a.b=1", "c.d=2"]``."""
+    sets = [s.strip() for s in text.split(";") if s.strip()]
+    bad = [s for s in sets if "=" not in s or not s.partition("=")[0].strip()]
+    if not sets or bad:
+        raise QuantaError(f"--case {text!r}: expected KEY=VALUE[;KEY=VALUE...] (e.g. --case 'bpm.contact.friction=0.3')")
+    return sets
+
+
+@dataclass
+class Case:
+    """One run of a sweep: its own overrides (the varied keys' values, the seed), and the values by key."""
+
+    sets: list[str]
+    values: dict[str, str]
+    seed: int | None = None
+    run_id: str = ""
+
+
+def seed_keys(raw: dict) -> list[str]:
+    """Every dotted key of the scene data whose last part is ``seed`` (list entries by name where they have one)."""
+    return sorted(k for k in flat_keys(raw) if k.rsplit(".", 1)[-1] == "seed")
+
+
+def flat_keys(node, prefix: str = "") -> set[str]:
+    """The dotted keys of scene data, as ``--set`` writes them (a list entry by its ``name`` and by its index)."""
+    keys = set()
+    if isinstance(node, dict):
+        for k, v in node.items():
+            path = f"{prefix}{k}"
+            keys.add(path)
+            keys |= flat_keys(v, path + ".")
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            if isinstance(v, dict):
+                labels = [str(i)] + ([str(v["name"])] if "name" in v else [])
+                for label in labels:
+                    keys |= flat_keys(v, f"{prefix}{label}.")
+    return keys
+
+
+def make_cases(vary: dict[str, list[str]], cases=(), seeds: int = 0, keys_for_seed=()) -> list[Case]:
+    """The product of ``vary``'s values, under each of ``cases`` (lists of overrides), once per seed 1..seeds."""
+    names = list(vary)
+    combos = [dict(zip(names, vals)) for vals in itertools.product(*(vary[k] for k in names))] if names else [{}]
+    listed = [list(c) for c in cases] or [[]]
+    out = []
+    for base in listed:
+        base_values = {s.partition("=")[0].strip(): s.partition("=")[2].strip() for s in base}
+        for combo in combos:
+            sets = base + [f"{k}={v}" for k, v in combo.items()]
+            values = {**base_values, **combo}
+            for seed in (range(1, seeds + 1) if seeds else [None]):
+                extra = [f"{k}={seed}" for k in keys_for_seed] if seed is not None else []
+                out.append(Case(sets + extra, values, seed))
+    return out
+
+
+# -- validation, before any run -------------------------------------------------------------------
+def prepare(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), registry=None) -> tuple[list[Case], dict]:
+    """Build every case and validate its scene; raises one :class:`QuantaError` naming every bad key
+    (with the closest existing key) and every combination that does not validate, before anything runs.
+    Returns the cases (with their run ids) and the scene data without the sweep's overrides."""
+    from .errors import SceneError
+    from .scene import load_scene
+
+    scene = Path(scene)
+    vary = dict(vary or {})
+    base = load_scene(scene, overrides=list(sets), registry=registry)  # the scene itself must be right first
+    known = flat_keys(base.raw)
+    problems = []
+    case_keys = [s.partition("=")[0].strip() for c in cases for s in c]
+    for key in list(vary) + case_keys:
+        if key not in known and not _settable(base.raw, key):
+            close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
+            problems.append(f"--vary/--case {key}: the scene {scene} has no such key" +
+                            (f"; did you mean {close[0]}?" if close else "; see `quanta plan` for its tables"))
+    if seeds:
+        keys_for_seed = list(seed_key) or seed_keys(base.raw)
+        if not keys_for_seed:
+            problems.append(f"--seeds {seeds}: the scene {scene} has no key named seed; name the key(s) to vary "
+                            "with --seed-key (e.g. --seed-key solid.rock.genesis.seed)")
+        for key in seed_key:
+            if key not in known:
+                close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
+                problems.append(f"--seed-key {key}: the scene {scene} has no such key" +
+                                (f"; did you mean {close[0]}?" if close else ""))
+    else:
+        keys_for_seed = []
+    if problems:
+        raise QuantaError("the sweep was not started:\n" + "\n".join("  - " + p for p in problems))
+    out = make_cases(vary, cases, seeds, keys_for_seed)
+    failing = []
+    for case in out:
+        try:
+            sc = load_scene(scene, overrides=list(sets) + case.sets, registry=registry)
+        except SceneError as exc:
+            failing.append(f"{_label(case)}:\n" + "\n".join("      " + str(p) for p in exc.problems))
+            continue
+        case.run_id = _run_id(sc.raw)
+    if failing:
+        raise QuantaError(f"the sweep was not started: {len(failing)} of {len(out)} combinations do not validate\n"
+                          + "\n".join("  - " + f for f in failing))
+    return out, base.raw
+
+
+def _settable(raw: dict, key: str) -> bool:
+    """A key the scene does not give but whose table it has (an optional parameter left at its default)."""
+    parent = key.rpartition(".")[0]
+    return bool(parent) and parent in flat_keys(raw)
+
+
+def _run_id(raw: dict) -> str:
+    return hashlib.sha256(json.dumps(raw, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def _label(case: Case) -> str:
+    parts = [f"{k}={v}" for k, v in case.values.items()]
+    if case.seed is not None:
+        parts.append(f"seed {case.seed}")
+    return ", ".join(parts) or "(the scene as it is)"
+
+
+# -- one run (in a worker process) ---------------------------------------------------------------
+def load_metric(spec: str | None):
+    """``FILE.py[:FUNCTION]`` (default function ``metrics``) -> the function, or None."""
+    if not spec:
+        return None
+    path, _, name = spec.partition(":")
+    name = name or "metrics"
+    path = Path(path)
+    if not path.is_file():
+        raise QuantaError(f"--metric {spec}: no such file {path}; give FILE.py[:FUNCTION], e.g. "
+                          "--metric examples/rock_fracture/compare.py:metrics")
+    mod_name = "quanta_metric_" + hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]
+    spec_ = importlib.util.spec_from_file_location(mod_name, path)
+    module = importlib.util.module_from_spec(spec_)
+    import sys
+
+    sys.path.insert(0, str(path.resolve().parent))  # the script's own imports (a compare script's helpers)
+    try:
+        spec_.loader.exec_module(module)
+    except Exception as exc:  # noqa: BLE001 - the user's script: say which and why
+        raise QuantaError(f"--metric {spec}: importing {path} failed: {type(exc).__name__}: {exc}") from None
+    finally:
+        sys.path.remove(str(path.resolve().parent))
+    fn = getattr(module, name, None)
+    if not callable(fn):
+        funcs = sorted(n for n, v in vars(module).items() if callable(v) and not n.startswith("_"))
+        close = difflib.get_close_matches(name, funcs, n=1)
+        raise QuantaError(f"--metric {spec}: {path} has no function {name!r}" +
+                          (f"; did you mean {close[0]!r}?" if close else f"; it has: {', '.join(funcs)}"))
+    return fn
+
+
+def history_figures(history: dict) -> dict[str, float]:
+    """``last.<col>``, ``min.<col>``, ``max.<col>`` of every history column but time and step."""
+    import numpy as np
+
+    out = {}
+    for name, values in history.items():
+        if name in ("time", "step") or len(values) == 0:
+            continue
+        v = np.asarray(values, dtype=float)
+        finite = v[np.isfinite(v)]
+        out[f"last.{name}"] = float(v[-1])
+        out[f"min.{name}"] = float(finite.min()) if finite.size else math.nan
+        out[f"max.{name}"] = float(finite.max()) if finite.size else math.nan
+    return out
+
+
+def run_one(task: dict) -> dict:
+    """Run one case (``task``: scene, sets, run_id, out, threads, metric, values, seed) and return its row,
+    also written to ``out/run-<id>.json``. Never raises for the run's own failures: they are its status."""
+    t0 = time.perf_counter()
+    out = Path(task["out"])
+    h5 = out / f"run-{task['run_id']}.h5"
+    before = done_row(out, task["run_id"])
+    if before is not None:  # a run finished by a worker lost before its result was collected (Dask recomputes it)
+        return before
+    row = {"run_id": task["run_id"], "file": h5.name, **task["values"],
+           **({"seed": task["seed"]} if task["seed"] is not None else {}),
+           "status": "failed", "message": "", "steps": 0, "sim_time": 0.0, "particles": 0}
+    try:
+        from .errors import SimulationError
+        from .io.reader import Run
+        from .scene import load_scene
+        from .simulation import Simulation
+
+        overrides = list(task["sets"]) + list(EXECUTION_SETS)
+        if task.get("threads"):
+            overrides.append(f"run.threads={task['threads']}")
+        sim = Simulation(load_scene(task["scene"], overrides=overrides))
+        row["particles"] = int(sum(getattr(ph.store, "n", 0) for ph in sim.phases))
+        try:
+            res = sim.run(output=h5, progress=False)
+            row.update(status=res.status, steps=res.steps, sim_time=res.time)
+        except SimulationError as exc:
+            row.update(status="blow-up", message=str(exc).split(". Usual causes")[0], steps=sim.step, sim_time=sim.time)
+        if h5.exists():
+            row.update(history_figures(Run(h5).history))
+            add_metric(row, h5, task.get("metric"))
+    except QuantaError as exc:
+        row.update(status="refused", message=str(exc))
+    except Exception as exc:  # noqa: BLE001 - recorded in the table, not lost with the worker
+        row.update(status="failed", message=f"{type(exc).__name__}: {exc}")
+    row["wall_s"] = time.perf_counter() - t0
+    write_row(out, row)
+    return row
+
+
+def add_metric(row: dict, h5: Path, spec: str | None) -> None:
+    """The metric function's figures of a completed run, into ``row`` (a failure: the row's message)."""
+    row["_metric"] = spec
+    if not spec or row["status"] != "completed":
+        return
+    try:
+        figures = load_metric(spec)(h5)
+        row.update({str(k): (float(v) if isinstance(v, (int, float)) else v) for k, v in dict(figures).items()})
+    except Exception as exc:  # noqa: BLE001 - the metric's failure is this row's message
+        row["message"] = f"metric failed: {type(exc).__name__}: {exc}"
+
+
+def write_row(out: Path, row: dict) -> None:
+    _atomic_write(Path(out) / f"run-{row['run_id']}.json", json.dumps(row, indent=1, default=str))
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def done_row(out: Path, run_id: str) -> dict | None:
+    """The row of a run finished before (its JSON and its run file there, the run file readable), else None."""
+    js, h5 = Path(out) / f"run-{run_id}.json", Path(out) / f"run-{run_id}.h5"
+    if not js.exists():
+        return None
+    try:
+        row = json.loads(js.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if row.get("run_id") != run_id or row.get("status") not in DONE:
+        return None
+    if row["status"] != "refused":
+        try:
+            from .io.reader import Run
+
+            Run(h5)
+        except QuantaError:
+            return None
+    return row
+
+
+# -- executors ------------------------------------------------------------------------------------
+def _init_worker(threads: int) -> None:
+    os.environ.setdefault("NUMBA_NUM_THREADS", str(threads))
+
+
+class LocalPool:
+    """A ``concurrent.futures`` process pool of spawned processes; a pool broken by a dying worker is
+    replaced and the runs it lost are submitted again."""
+
+    name = "local process pool"
+
+    def __init__(self, workers: int | None = None, threads: int = 1):
+        self.workers = workers or max(1, (os.cpu_count() or 1) // max(threads, 1))
+        self.threads = threads
+
+    def describe(self) -> str:
+        return f"{self.name}: {self.workers} worker(s), {self.threads} numba thread(s) each"
+
+    def map(self, tasks: list[dict], retries: int, on_done):
+        import multiprocessing
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+        from concurrent.futures.process import BrokenProcessPool
+
+        pending = {t["run_id"]: t for t in tasks}
+        attempts = dict.fromkeys(pending, 0)
+        ctx = multiprocessing.get_context("spawn")  # fork after numba's threads started is unsafe
+        while pending:
+            with ProcessPoolExecutor(max_workers=min(self.workers, len(pending)), mp_context=ctx,
+                                     initializer=_init_worker, initargs=(self.threads,)) as pool:
+                futures = {pool.submit(run_one, t): rid for rid, t in pending.items()}
+                broken = False
+                while futures:
+                    finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+                    for fut in finished:
+                        rid = futures.pop(fut)
+                        try:
+                            row = fut.result()
+                        except BrokenProcessPool:
+                            broken = True
+                            continue
+                        except Exception as exc:  # noqa: BLE001 - e.g. a task that could not be sent
+                            row = _lost(pending[rid], f"{type(exc).__name__}: {exc}")
+                        pending.pop(rid)
+                        on_done(row)
+                    if broken:
+                        break
+            if broken:
+                for rid in list(pending):
+                    attempts[rid] += 1
+                    if attempts[rid] > retries:
+                        task = pending.pop(rid)
+                        on_done(_lost(task, f"the worker process died {attempts[rid]} times while this run was "
+                                            "pending or running"))
+
+
+class DaskCluster:
+    """A ``dask.distributed`` cluster by its scheduler's address; the scheduler reschedules the run of a
+    worker that dies (``retries`` more times for a run that raised)."""
+
+    name = "Dask cluster"
+
+    def __init__(self, address: str, timeout: float = 10.0, threads: int = 1):
+        try:
+            from distributed import Client
+        except ImportError:
+            raise QuantaError(f"--scheduler {address}: dask.distributed is not installed; "
+                              "pip install 'quanta[cluster]' (or pip install distributed)") from None
+        self.address, self.threads = address, threads
+        t0 = time.perf_counter()
+        try:
+            self.client = Client(address, timeout=f"{timeout}s", set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise QuantaError(f"--scheduler {address}: no Dask scheduler answered within {timeout:g} s "
+                              f"(gave up after {time.perf_counter() - t0:.1f} s: {type(exc).__name__}: "
+                              f"{str(exc).splitlines()[0] if str(exc) else 'timed out'}); start one with `dask scheduler` and workers with "
+                              f"`dask worker {address} --nthreads 1`, or leave --scheduler out for the local pool") \
+                from None
+        except ValueError as exc:
+            raise QuantaError(f"--scheduler {address}: not a scheduler address ({exc}); expected e.g. "
+                              "tcp://10.0.0.5:8786") from None
+
+    def describe(self) -> str:
+        n = len(self.client.scheduler_info().get("workers", {}))
+        return f"{self.name} at {self.address}: {n} worker(s)"
+
+    def map(self, tasks: list[dict], retries: int, on_done):
+        from distributed import as_completed
+
+        tasks = [dict(t, threads=t.get("threads") or self.threads) for t in tasks]
+        by_key = {}
+        futures = []
+        for t in tasks:
+            fut = self.client.submit(run_one, t, key=f"quanta-run-{t['run_id']}-{time.time_ns()}", pure=False,
+                                     retries=retries)
+            by_key[fut.key] = t
+            futures.append(fut)
+        for fut in as_completed(futures):
+            task = by_key[fut.key]
+            try:
+                row = fut.result()
+            except Exception as exc:  # noqa: BLE001 - KilledWorker after the scheduler's allowed failures
+                row = _lost(task, f"{type(exc).__name__}: {exc}")
+            on_done(row)
+
+    def close(self):
+        self.client.close()
+
+
+def _lost(task: dict, message: str) -> dict:
+    return {"run_id": task["run_id"], "file": f"run-{task['run_id']}.h5", **task["values"],
+            **({"seed": task["seed"]} if task["seed"] is not None else {}),
+            "status": "failed", "message": message, "steps": 0, "sim_time": 0.0, "wall_s": 0.0, "particles": 0}
+
+
+# -- the sweep ------------------------------------------------------------------------------------
+@dataclass
+class SweepResult:
+    table: Path
+    rows: list[dict]
+    ran: int = 0
+    skipped: int = 0
+    failed: int = 0
+    wall: float = 0.0
+    keys: list[str] = field(default_factory=list)
+
+    def column(self, name: str) -> list:
+        return [r.get(name) for r in self.rows]
+
+
+def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), out="sweep", metric=None,
+              workers: int | None = None, threads: int = 1, scheduler: str | None = None, timeout: float = 10.0,
+              retries: int = 2, executor=None, log=print, registry=None) -> SweepResult:
+    """Run the sweep (see the module docstring) and return its table's rows; ``log`` gets a line per run."""
+    t0 = time.perf_counter()
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise QuantaError(f"-o {out}: a file, not a folder; give a folder for the sweep's runs and table")
+    case_list, _ = prepare(scene, vary, cases, seeds, seed_key, sets, registry)
+    scene = Path(scene).resolve()  # the workers may run elsewhere (a cluster on a shared file system)
+    metric_path = None
+    if metric:
+        load_metric(metric)  # a missing file or function is reported before any run
+        path, _, fn = metric.partition(":")
+        metric_path = f"{Path(path).resolve()}:{fn}" if fn else str(Path(path).resolve())
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise QuantaError(f"-o {out}: cannot create the folder ({exc.strerror})") from None
+    keys = list(dict.fromkeys(k for c in case_list for k in c.values))
+    rows: dict[str, dict] = {}
+    order = [c.run_id for c in case_list]
+    tasks = []
+    seen = set()
+    for c in case_list:
+        if c.run_id in seen:  # two combinations that make the same scene run once
+            continue
+        seen.add(c.run_id)
+        row = done_row(out, c.run_id)
+        if row is not None:  # the same scene under other words (a value the scene has already) is the same run
+            row.update(c.values, **({"seed": c.seed} if c.seed is not None else {}))
+            if row.get("_metric") != metric_path:
+                add_metric(row, out / row["file"], metric_path)
+            write_row(out, row)
+            rows[c.run_id] = row
+            continue
+        tasks.append({"scene": str(scene), "sets": list(sets) + c.sets, "run_id": c.run_id, "out": str(out.resolve()),
+                      "threads": threads, "metric": metric_path, "values": c.values, "seed": c.seed})
+    result = SweepResult(out / "sweep.csv", [], skipped=len(rows), keys=keys + (["seed"] if seeds else []))
+    if executor is None:
+        executor = DaskCluster(scheduler, timeout, threads) if scheduler else LocalPool(workers, threads)
+    log(f"{len(order)} run(s) of {scene.name}: {len(tasks)} to run, {len(rows)} done before (in {out}); "
+        f"{executor.describe()}")
+    total = len(tasks)
+
+    def on_done(row):
+        rows[row["run_id"]] = row
+        if not (out / f"run-{row['run_id']}.json").exists():  # the worker's file system is not this one's
+            write_row(out, row)
+        result.ran += 1
+        result.failed += row["status"] != "completed"
+        write_table(result.table, [rows[r] for r in dict.fromkeys(order) if r in rows], result.keys)
+        what = row["status"] + (f" ({row['message'][:120]})" if row.get("message") else "")
+        log(f"[{result.ran}/{total}] {row['file']} {_label_row(row, result.keys)}: {what}, "
+            f"{row.get('steps', 0)} steps in {row.get('wall_s', 0.0):.1f} s")
+
+    try:
+        if tasks:
+            executor.map(tasks, retries, on_done)
+    finally:
+        if hasattr(executor, "close"):
+            executor.close()
+    result.rows = [rows[r] for r in dict.fromkeys(order) if r in rows]
+    write_table(result.table, result.rows, result.keys)
+    result.wall = time.perf_counter() - t0
+    return result
+
+
+def _label_row(row: dict, keys) -> str:
+    return ", ".join(f"{k}={row[k]}" for k in keys if k in row)
+
+
+def write_table(path: Path, rows: list[dict], keys) -> None:
+    """The sweep table as CSV: run columns, the varied keys, then every figure (metrics, then history)."""
+    front = ["run_id", "file", *keys, "status", "message", "steps", "sim_time", "wall_s", "particles"]
+    rest = sorted({k for r in rows for k in r if not k.startswith("_")} - set(front), key=lambda k: (k.split(".")[0] in ("last", "min", "max"), k))
+    cols = front + rest
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, suffix=".tmp", delete=False, newline="",
+                                     encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k, "") for k in cols})
+    os.replace(fh.name, path)
+
+
+def read_table(path) -> list[dict]:
+    """The rows of a sweep table, numbers as floats where they parse."""
+    rows = []
+    with open(path, newline="", encoding="utf-8") as fh:
+        for r in csv.DictReader(fh):
+            rows.append({k: _number(v) for k, v in r.items()})
+    return rows
+
+
+def _number(v):
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return v
+
+
+# -- the plot -------------------------------------------------------------------------------------
+def plot_sweep(rows: list[dict], x: str, y: str, png, keys=()) -> Path:
+    """``y`` against the varied key ``x``: one line per combination of the other varied keys, the seeds'
+    mean with their standard deviation as error bars."""
+    import numpy as np
+
+    from .plotting import _pyplot
+
+    columns = {k for r in rows for k in r}
+    for name, what in ((x, "varied key"), (y, "figure")):
+        if name not in columns:
+            close = difflib.get_close_matches(name, sorted(columns), n=1, cutoff=0.5)
+            raise QuantaError(f"--plot: the sweep table has no column {name!r} (the {what})" +
+                              (f"; did you mean {close[0]!r}?" if close else f"; it has: {', '.join(sorted(columns))}"))
+    others = [k for k in keys if k not in (x, "seed")]
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    groups: dict[tuple, dict] = {}
+    for r in rows:
+        if r.get("status") != "completed":
+            continue
+        xv, yv = _number(r.get(x)), _number(r.get(y))
+        if not isinstance(xv, float) or not isinstance(yv, float):
+            continue
+        groups.setdefault(tuple(r.get(k) for k in others), {}).setdefault(xv, []).append(yv)
+    for label, pts in groups.items():
+        xs = sorted(pts)
+        mean = [float(np.mean(pts[v])) for v in xs]
+        std = [float(np.std(pts[v])) if len(pts[v]) > 1 else 0.0 for v in xs]
+        name = ", ".join(f"{k}={v}" for k, v in zip(others, label)) or None
+        ax.errorbar(xs, mean, yerr=std, marker="o", capsize=3, label=name)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y + (" (mean, std over seeds)" if "seed" in keys else ""))
+    if any(others):
+        ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return Path(png)

@@ -1,0 +1,204 @@
+"""Parameter sweeps (quanta.sweep, ``quanta sweep``): cases, table, resume, executors, bad input."""
+import json
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from quanta.cli import main
+from quanta.errors import QuantaError
+from quanta.sweep import (LocalPool, flat_keys, make_cases, parse_vary, plot_sweep, read_table, run_sweep,
+                          seed_keys, split_values)
+
+ROOT = Path(__file__).resolve().parents[1]
+POISEUILLE = ROOT / "examples/poiseuille/scene.toml"
+#: a short Poiseuille run (about 1 s each, 920 particles)
+SHORT = ["run.end_time=0.05", "run.output_every=0.05", "run.output_times=[]"]
+
+#: a bonded packing (about 40 discs, genesis seed and bond-strength seed) squeezed by a platen
+PACKING = """
+[run]
+end_time = 2e-5
+history_every_steps = 5
+progress = false
+
+[domain]
+box = [[-0.002, 0.008], [-0.002, 0.008]]
+
+[bpm]
+contact = { name = "linear", kn = 1e9, ks = 1e9, friction = 0.5 }
+bond = { name = "parallel_bond", stiffness = { name = "moduli", modulus = 1e10 }, tensile_strength = 1e6, shear_strength = 1e6, strength_std = 0.2, seed = 1 }
+
+[[solid]]
+name = "rock"
+density = 2650.0
+genesis = { name = "potyondy_cundall", box = [[0.0, 0.006], [0.0, 0.006]], r_min = 0.0003, r_max = 0.0005, seed = 1, max_steps = 2000 }
+
+[[platen]]
+name = "top"
+point = [0.0, 0.006]
+normal = [0.0, -1.0]
+velocity = [0.0, -1.0]
+kn = 1e9
+seat = true
+"""
+
+
+def test_values_split_at_top_level_commas_only():
+    assert split_values("1, 2,[0, 1],{a = 1, b = 2},'x,y'") == ["1", "2", "[0, 1]", "{a = 1, b = 2}", "'x,y'"]
+    assert parse_vary(["a.b=1,2", "c=[1, 2],[3, 4]", "a.b=3"]) == {"a.b": ["1", "2", "3"], "c": ["[1, 2]", "[3, 4]"]}
+    with pytest.raises(QuantaError, match="expected KEY=V1,V2"):
+        parse_vary(["a.b"])
+
+
+def test_cases_are_the_product_under_each_listed_case_once_per_seed():
+    cases = make_cases({"a": ["1", "2"], "b": ["x", "y", "z"]}, cases=[["c=0"], ["c=1"]], seeds=2,
+                       keys_for_seed=["s.seed", "t.seed"])
+    assert len(cases) == 2 * 2 * 3 * 2
+    first = cases[0]
+    assert first.sets == ["c=0", "a=1", "b=x", "s.seed=1", "t.seed=1"] and first.values == {"c": "0", "a": "1", "b": "x"}
+    assert {c.seed for c in cases} == {1, 2}
+    keys = flat_keys({"solid": [{"name": "rock", "genesis": {"seed": 1}}], "bpm": {"bond": {"seed": 2}}})
+    assert {"solid.0.genesis.seed", "solid.rock.genesis.seed", "bpm.bond.seed"} <= keys
+    assert seed_keys({"solid": [{"genesis": {"seed": 1}}], "bpm": {"bond": {"seed": 2}}}) == ["bpm.bond.seed",
+                                                                                            "solid.0.genesis.seed"]
+
+
+def test_sweep_writes_one_file_per_scene_a_table_and_resumes(tmp_path):
+    out = tmp_path / "sw"
+    lines = []
+    res = run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6", "2e-6"], "sph.eos.c0": ["1.25e-3", "2.5e-3"]}, sets=SHORT,
+                    out=out, workers=2, log=lines.append,
+                    metric=f"{ROOT / 'examples/poiseuille/compare.py'}:errors")
+    assert res.ran == 4 and res.skipped == 0 and res.failed == 0
+    rows = read_table(out / "sweep.csv")
+    assert [r["fluid.water.nu"] for r in rows] == [1e-6, 1e-6, 2e-6, 2e-6]
+    assert len({r["run_id"] for r in rows}) == 4 and all(r["status"] == "completed" for r in rows)
+    # twice the viscosity, twice the viscous steps (the step is viscosity-limited here)
+    assert rows[2]["steps"] == pytest.approx(2 * rows[0]["steps"], rel=0.01)
+    for r in rows:
+        assert (out / r["file"]).exists() and json.loads((out / r["file"]).with_suffix(".json").read_text())["status"] == "completed"
+    stamp = {r["run_id"]: (out / r["file"]).stat().st_mtime_ns for r in rows}
+    # again, with one more value: only the new runs run
+    res2 = run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6", "2e-6", "4e-6"], "sph.eos.c0": ["1.25e-3", "2.5e-3"]},
+                     sets=SHORT, out=out, workers=2, log=lines.append)
+    assert res2.skipped == 4 and res2.ran == 2 and len(read_table(out / "sweep.csv")) == 6
+    assert all((out / f"run-{rid}.h5").stat().st_mtime_ns == t for rid, t in stamp.items())
+    assert any("4 done before" in line for line in lines)
+    png = plot_sweep(res2.rows, "fluid.water.nu", "steps", tmp_path / "steps.png", res2.keys)
+    assert png.stat().st_size > 1000
+    with pytest.raises(QuantaError, match="no column 'step'.*did you mean 'steps'"):
+        plot_sweep(res2.rows, "fluid.water.nu", "step", tmp_path / "x.png", res2.keys)
+
+
+def test_seeds_vary_every_seed_key_and_history_figures_come_in(tmp_path):
+    scene = tmp_path / "packing.toml"
+    scene.write_text(PACKING)
+    res = run_sweep(scene, {"bpm.bond.tensile_strength": ["1e6", "1e9"]}, seeds=2, out=tmp_path / "sw", workers=2,
+                    log=lambda _: None)
+    assert res.failed == 0 and len(res.rows) == 4
+    assert [r["seed"] for r in res.rows] == [1, 2, 1, 2]
+    rows = res.rows
+    # the packings differ with the seed; bonds a thousand times stronger in tension break only in shear
+    assert rows[0]["particles"] != rows[1]["particles"] or rows[0]["max.top.fy"] != rows[1]["max.top.fy"]
+    assert all(r["last.rock.broken_tension"] == 0 < r["last.rock.broken_shear"] for r in rows[2:])
+    assert all(r["last.rock.broken_tension"] > 0 for r in rows[:2])
+
+
+def test_bad_input_is_reported_before_any_run(tmp_path):
+    out = tmp_path / "sw"
+    with pytest.raises(QuantaError, match="no such key; did you mean fluid.water.nu"):
+        run_sweep(POISEUILLE, {"fluid.water.nuu": ["1e-6"]}, out=out)
+    with pytest.raises(QuantaError) as err:
+        run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6", "-2", "abc"], "sph.eos.c0": ["1", "0"]}, out=out)
+    text = str(err.value)
+    assert "5 of 6 combinations do not validate" in text
+    for combo in ("nu=1e-6, sph.eos.c0=0", "nu=-2, sph.eos.c0=1", "nu=-2, sph.eos.c0=0", "nu=abc, sph.eos.c0=1",
+                  "nu=abc, sph.eos.c0=0"):
+        assert combo in text
+    with pytest.raises(QuantaError, match="no key named seed"):
+        run_sweep(POISEUILLE, {}, seeds=3, out=out)
+    with pytest.raises(QuantaError, match="has no function 'erors'; did you mean 'errors'"):
+        run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6"]}, out=out,
+                  metric=f"{ROOT / 'examples/poiseuille/compare.py'}:erors")
+    assert not out.exists() or not list(out.glob("run-*"))
+
+
+def test_unreachable_scheduler_fails_within_its_timeout(tmp_path):
+    t0 = time.perf_counter()
+    with pytest.raises(QuantaError, match="no Dask scheduler answered within 2 s"):
+        run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6"]}, sets=SHORT, out=tmp_path / "sw",
+                  scheduler="tcp://127.0.0.1:9", timeout=2.0)
+    assert time.perf_counter() - t0 < 2.0 + 8.0
+
+
+def _kill_one_when_first_done(out: Path, pids, done: list):
+    """Wait for the first finished run's JSON, then SIGKILL one worker process (``pids()``)."""
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end and not list(out.glob("run-*.json")):
+        time.sleep(0.05)
+    first = [p.with_suffix(".h5") for p in out.glob("run-*.json")]
+    done.append({p.name: p.stat().st_mtime_ns for p in first})
+    victims = pids()
+    if victims:
+        os.kill(victims[0], signal.SIGKILL)
+        done.append(victims[0])
+
+
+def _sweep_with_a_kill(tmp_path, pids, **executor):
+    out = tmp_path / "sw"
+    out.mkdir()
+    done: list = []
+    killer = threading.Thread(target=_kill_one_when_first_done, args=(out, pids, done), daemon=True)
+    killer.start()
+    # about 3 s a run: the kill comes while the other runs are going
+    res = run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6", "1.5e-6", "2e-6", "2.5e-6"]},
+                    sets=["run.end_time=0.25", "run.output_every=0.25", "run.output_times=[]"], out=out,
+                    log=lambda _: None, **executor)
+    killer.join(5)
+    assert len(done) == 2, "no worker was killed"
+    assert res.failed == 0 and len(res.rows) == 4 and all(r["status"] == "completed" for r in res.rows)
+    for name, stamp in done[0].items():  # a result finished before the kill is kept, not run again
+        assert (out / name).stat().st_mtime_ns == stamp
+    return res
+
+
+def test_local_pool_reruns_the_runs_a_killed_worker_lost(tmp_path):
+    import multiprocessing
+
+    def pids():
+        return [p.pid for p in multiprocessing.active_children() if p.is_alive()]
+
+    _sweep_with_a_kill(tmp_path, pids, workers=2)
+
+
+def test_dask_local_cluster_runs_a_sweep_and_survives_a_killed_worker(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=40) as cluster, distributed.Client(cluster) as client:
+        def pids():
+            return sorted(client.run(os.getpid).values())
+
+        res = _sweep_with_a_kill(tmp_path, pids, scheduler=cluster.scheduler_address, timeout=10.0)
+        assert len(client.scheduler_info()["workers"]) >= 1
+
+
+def test_cli_sweep_prints_a_line_per_run_and_the_table(tmp_path):
+    out = tmp_path / "sw"
+    args = ["sweep", str(POISEUILLE), "--vary", "fluid.water.nu=1e-6,2e-6", "-o", str(out), "--workers", "1",
+            "--plot", "steps"] + [a for s in SHORT for a in ("--set", s)]
+    r = CliRunner().invoke(main, args)
+    assert r.exit_code == 0, r.output
+    assert "[2/2]" in r.output and f"table: {out / 'sweep.csv'}" in r.output and (out / "sweep.png").exists()
+    r = CliRunner().invoke(main, ["sweep", str(POISEUILLE), "--vary", "fluid.water.nuu=1", "-o", str(out)])
+    assert r.exit_code == 2 and "did you mean fluid.water.nu" in r.output and "Traceback" not in r.output
+    r = CliRunner().invoke(main, ["sweep", str(POISEUILLE), "-o", str(out)])
+    assert r.exit_code == 2 and "nothing to sweep" in r.output
+
+
+def test_local_pool_default_workers_fill_the_cores():
+    assert LocalPool(threads=1).workers == max(1, os.cpu_count() or 1)
