@@ -1,4 +1,4 @@
-"""The ``quanta`` command line: run | plan | sweep | plugins | plot | bench | repair | xdmf."""
+"""The ``quanta`` command line: run | plan | sweep | calibrate | plugins | plot | bench | repair | xdmf."""
 from __future__ import annotations
 
 import contextlib
@@ -204,8 +204,13 @@ def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, 
     if not varied and not listed and not seeds:
         raise QuantaError("nothing to sweep: give --vary KEY=V1,V2,..., --case KEY=V;KEY=V or --seeds N")
     out = out or Path(scene).stem + "_sweep"
-    res = run_sweep(scene, varied, listed, seeds, seed_key, list(overrides), out, metric, workers, threads,
-                    scheduler, timeout, retries, log=click.echo)
+    try:
+        res = run_sweep(scene, varied, listed, seeds, seed_key, list(overrides), out, metric, workers, threads,
+                        scheduler, timeout, retries, log=click.echo)
+    except KeyboardInterrupt:
+        click.echo(f"interrupted: the runs finished so far are kept in {out} (and in {Path(out) / 'sweep.csv'}); "
+                   "the same command goes on with the others", err=True)
+        sys.exit(130)
     click.echo(f"{len(res.rows)} run(s): {res.ran} ran, {res.skipped} done before, {res.failed} not completed; "
                f"{res.wall:.1f} s; table: {res.table}")
     if plot_y:
@@ -214,6 +219,60 @@ def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, 
             raise QuantaError("--plot needs a varied key for its x axis (--vary or --x)")
         click.echo(f"plot: {plot_sweep(res.rows, x, plot_y, Path(out) / 'sweep.png', res.keys)}")
     if res.failed:
+        sys.exit(1)
+
+
+@main.command()
+@click.argument("calibration", type=click.Path(dir_okay=False))
+@click.option("--target", "targets", multiple=True, metavar="FIGURE=VALUE",
+              help="a target figure (replaces the file's [target] value; repeatable), e.g. --target E=70e9")
+@click.option("--seeds", type=click.IntRange(min=1), default=None, help="seeds per point (default: the file's)")
+@click.option("-o", "--output", "out", type=click.Path(file_okay=False), default=None,
+              help="folder for the runs and calibration.json (default: CALIBRATION name + _runs)")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="local processes (default: the cores)")
+@click.option("--threads-per-run", "threads", type=click.IntRange(min=1), default=1, show_default=True)
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="a Dask scheduler to run on")
+@click.option("--timeout", type=float, default=10.0, show_default=True, help="seconds to wait for the scheduler")
+@click.option("--max-evaluations", type=click.IntRange(min=1), default=12, show_default=True,
+              help="the optimiser's evaluations of the figures (each one sweep per test)")
+def calibrate(calibration, targets, seeds, out, workers, threads, scheduler, timeout, max_evaluations):
+    """Find the CALIBRATION file's parameters that bring its tests' figures (means over the seeds) to the
+    targets, by scipy's least_squares over sweeps; prints every evaluation, the best values, the runs and
+    the run time, and writes OUTPUT/calibration.json."""
+    from .calibrate import calibrate as _calibrate
+    from .calibrate import load_calibration
+
+    goal = {}
+    for t in targets:
+        name, sep, value = t.partition("=")
+        try:
+            goal[name.strip()] = float(value)
+        except ValueError:
+            raise QuantaError(f"--target {t!r}: expected FIGURE=NUMBER, e.g. --target sigma_c=200e6") from None
+        if not sep or not name.strip():
+            raise QuantaError(f"--target {t!r}: expected FIGURE=NUMBER, e.g. --target sigma_c=200e6")
+    cal = load_calibration(calibration, goal, seeds)
+    out = out or Path(calibration).stem + "_runs"
+    try:
+        res = _calibrate(cal, out, workers, threads, scheduler, timeout, max_evaluations, log=click.echo)
+    except KeyboardInterrupt:
+        click.echo(f"interrupted: the runs finished so far are kept in {out}; the same command reuses them",
+                   err=True)
+        sys.exit(130)
+    best = res.best
+    click.echo("")
+    click.echo(("reached" if res.reached else "NOT reached") + f": every figure within {cal.tolerance:.0%} of its "
+               f"target (mean of {cal.seeds} seed(s)), best of {len(res.evaluations)} evaluation(s):")
+    for name, v in best.values.items():
+        click.echo(f"  {name} = {v:.6g}")
+    click.echo("  as --set: " + " ".join(f"--set {k}={v:.6g}" for k, v in best.settings.items()))
+    for f, v in best.figures.items():
+        click.echo(f"  {f}: {v:.4g} +- {best.spread[f]:.2g} (target {cal.targets[f]:.4g}, {best.errors[f]:+.1%})")
+    click.echo(f"{res.runs} runs ({res.reused} reused) in {res.wall:.0f} s; every evaluation in "
+               f"{Path(out) / 'calibration.json'}")
+    if not res.reached:
+        if cal.note:
+            click.echo(cal.note)
         sys.exit(1)
 
 

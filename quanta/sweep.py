@@ -360,6 +360,7 @@ class LocalPool:
 
         pending = {t["run_id"]: t for t in tasks}
         attempts = dict.fromkeys(pending, 0)
+        finished_any = False
         ctx = multiprocessing.get_context("spawn")  # fork after numba's threads started is unsafe
         while pending:
             with ProcessPoolExecutor(max_workers=min(self.workers, len(pending)), mp_context=ctx,
@@ -378,9 +379,15 @@ class LocalPool:
                         except Exception as exc:  # noqa: BLE001 - e.g. a task that could not be sent
                             row = _lost(pending[rid], f"{type(exc).__name__}: {exc}")
                         pending.pop(rid)
+                        finished_any = True
                         on_done(row)
                     if broken:
                         break
+            if broken and not finished_any:
+                raise QuantaError("the sweep's worker processes died before any run finished. A Python script "
+                                  "that calls run_sweep or calibrate must do so under `if __name__ == \"__main__\":` "
+                                  "(the workers are spawned processes that import the script again); otherwise see "
+                                  "their messages above")
             if broken:
                 for rid in list(pending):
                     attempts[rid] += 1
@@ -468,6 +475,9 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
               workers: int | None = None, threads: int = 1, scheduler: str | None = None, timeout: float = 10.0,
               retries: int = 2, executor=None, log=print, registry=None) -> SweepResult:
     """Run the sweep (see the module docstring) and return its table's rows; ``log`` gets a line per run."""
+    if _in_spawned_import():
+        raise QuantaError("run_sweep called while a worker process imported the script that started it: call it "
+                          "under `if __name__ == \"__main__\":`")
     t0 = time.perf_counter()
     out = Path(out)
     if out.exists() and not out.is_dir():
@@ -530,6 +540,18 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
     write_table(result.table, result.rows, result.keys)
     result.wall = time.perf_counter() - t0
     return result
+
+
+def _in_spawned_import() -> bool:
+    """True in a spawned worker while it imports its parent's script (``__mp_main__``) at the top level."""
+    import sys
+
+    frame = sys._getframe(1)
+    while frame is not None:
+        if frame.f_globals.get("__name__") == "__mp_main__":
+            return True
+        frame = frame.f_back
+    return False
 
 
 def _label_row(row: dict, keys) -> str:

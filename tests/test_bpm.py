@@ -163,6 +163,32 @@ def test_genesis_packing_is_reproducible_and_bonded():
     assert math.isfinite(counts.mean())
 
 
+def test_genesis_stiffness_keeps_the_packing_when_the_contact_modulus_changes():
+    sc = {
+        "run": {"end_time": 1e-6, "progress": False},
+        "domain": {"box": [[-0.01, 0.02], [-0.01, 0.02]]},
+        "bpm": {"contact": {"name": "linear", "modulus": 62e9, "kn_over_ks": 2.5, "friction": 0.5}},
+        "solid": [{"name": "rock", "density": 2650.0,
+                   "genesis": {"name": "potyondy_cundall", "box": [[0.0, 0.006], [0.0, 0.006]], "r_min": 0.0003,
+                               "r_max": 0.0005, "seed": 3, "max_steps": 2000}}],
+    }
+
+    def packing(modulus, stiffness=None):
+        d = {**sc, "bpm": {**sc["bpm"], "contact": {**sc["bpm"]["contact"], "modulus": modulus}}}
+        d["solid"] = [{**sc["solid"][0], "genesis": {**sc["solid"][0]["genesis"],
+                                                     **({"stiffness": stiffness} if stiffness else {})}}]
+        asm = Simulation(Scene.from_dict(d)).phases[0].asm
+        return asm.x.copy(), asm.r.copy()
+
+    base = packing(62e9)
+    same = packing(62e9, [62e9, 62e9 / 2.5])  # the contact law's own stiffness, written out
+    held = packing(80e9, [62e9, 62e9 / 2.5])  # a stiffer contact law, the same packing
+    other = packing(80e9)                      # without it the genesis packs with the new stiffness
+    assert all(np.array_equal(a, b) for a, b in zip(base, same))
+    assert all(np.array_equal(a, b) for a, b in zip(base, held))
+    assert not (base[0].shape == other[0].shape and np.array_equal(base[0], other[0]))
+
+
 def test_history_records_group_reactions_and_breaks(tmp_path):
     import quanta
 

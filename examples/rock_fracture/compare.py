@@ -100,6 +100,26 @@ def brazilian(path, diameter=DIAMETER):
             int(h["rock.broken_shear"][-1]))
 
 
+def metrics(path) -> dict:
+    """The figures of one run, for ``quanta sweep --metric compare.py:metrics`` and ``quanta calibrate``:
+    ``E``, ``sigma_c``, ``strain_at_peak`` of a uniaxial run, ``sigma_t`` of a Brazilian one (Pa), and
+    ``peaked`` (1 if the load fell after its largest value, 0 if it was largest in the last two records:
+    no strength yet, as ``uniaxial`` and ``brazilian`` warn). The specimen's width (the genesis box) or diameter (the carve) and the thickness come from the
+    run's own scene, so a smaller specimen (``--set``) is measured as it is."""
+    import quanta
+
+    sc = quanta.load(path).scene()
+    genesis = sc["solid"][0]["genesis"]
+    thickness = sc["bpm"].get("thickness", 1.0)
+    if "carve" in genesis:
+        _, force, sigma_t, _, _, _ = brazilian(path, diameter=2.0 * genesis["carve"]["radius"])
+        return {"sigma_t": sigma_t / thickness, "peaked": float(int(np.argmax(force)) < len(force) - 2)}
+    (x0, x1), _ = genesis["box"]
+    _, stress, peak, eps_peak, modulus, _, _ = uniaxial(path, width=x1 - x0)
+    return {"E": modulus / thickness, "sigma_c": peak / thickness, "strain_at_peak": eps_peak,
+            "peaked": float(int(np.argmax(stress)) < len(stress) - 2)}
+
+
 def jaw_initiated(path, diameter=DIAMETER):
     """True if most bonds broken up to the peak force lie within 0.15 D of a jaw: the test
     failed at its loading points, not by splitting (a laboratory would discard it)."""

@@ -89,6 +89,10 @@ class BPMTable(Params):
     safety: float = Field(0.8, gt=0, le=2.0, description="dt = safety * min sqrt(m / k_sum) (-)")
     bond_gap: float = Field(1e-6, ge=0, description="discs closer than bond_gap x mean radius are bonded (-)")
     rest_ratio: float | None = Field(None, gt=0, description="stop once the unbalanced-force ratio is below this (-)")
+    stop_after_peak: float | None = Field(
+        None, gt=0, lt=1, description="stop once bonds have broken and the load (the platens' and the fixed or "
+        "moving groups' force magnitudes, summed) has fallen below this fraction of its peak: a strength test "
+        "ends past its peak whatever the strength (-)")
 
 
 @dataclass

@@ -108,10 +108,15 @@ class PCParams(Params):
     seed: int = Field(0, ge=0, description="random seed (reproducible packings)")
     max_steps: int = Field(40000, ge=100, description="step budget of each relaxation (-)")
     carve: CircleCarve | None = Field(None, description="keep only discs whose centres lie in this circle (Brazilian disc)")
+    stiffness: list[float] | None = Field(
+        None, description="[kn, ks] (N/m) of the contacts while packing; default: the scene's contact law. Give it "
+        "to keep the same packing when the contact stiffness changes (a calibration)")
 
     @model_validator(mode="after")
     def _check(self):
         check_box(self.box)
+        if self.stiffness is not None and not (len(self.stiffness) == 2 and all(k > 0 for k in self.stiffness)):
+            raise ValueError("stiffness must be two positive numbers [kn, ks] (N/m)")
         if self.r_max < self.r_min:
             raise ValueError("r_max must be >= r_min")
         (x0, x1), (y0, y1) = self.box
@@ -128,8 +133,8 @@ class PotyondyCundall(Component):
        steps, each followed by frictionless relaxation (local damping) so that overlaps
        spread out.
     2. All radii are scaled by one factor, repeatedly, until the mean wall stress is
-       within ``stress_tolerance`` of ``isotropic_stress`` (the stiffness is the scene's
-       contact model; walls have the same kn).
+       within ``stress_tolerance`` of ``isotropic_stress`` (the stiffness is ``stiffness`` or the
+       scene's contact model; walls have the same kn).
     3. Discs with fewer than ``min_contacts`` contacts (floaters) are removed.
     The phase then installs bonds between all discs that touch (gap below 1e-6 r_mean).
     """

@@ -36,7 +36,8 @@ class BPMRuntime(Phase):
         kn, ks = self.contact.stiffness(t.thickness)
         xs, rs, sets, dens, self.logs = [], [], [], [], []
         for k, (solid, gen) in enumerate(zip(cfg.solids, cfg.genesis)):
-            pk = packing_cache.generate(gen, t.thickness, solid.density, (kn, ks))
+            packing_k = getattr(gen.params, "stiffness", None)  # a fixed packing whatever the contact law's stiffness
+            pk = packing_cache.generate(gen, t.thickness, solid.density, tuple(packing_k) if packing_k else (kn, ks))
             if pk.x.shape[0] == 0:
                 raise SceneError([Problem(cfg.file, f"solid[{k}].genesis", solid.genesis, "made no discs")])
             self.logs += [f"{solid.name}: {line}" for line in pk.log]
@@ -87,6 +88,8 @@ class BPMRuntime(Phase):
         self.coupled = False
         self.substeps = 1
         self._x_step = None  # positions and rotations at the start of the last step (displacement-averaged velocity)
+        #: the largest load seen so far ([bpm].stop_after_peak), N
+        self.peak_load = 0.0
 
     # -- set-up ------------------------------------------------------------------------
     def _install_bonds(self):
@@ -264,14 +267,28 @@ class BPMRuntime(Phase):
         return n, dt
 
     def finished(self) -> str | None:
-        """A message once the solids are at rest ([bpm].rest_ratio), else None."""
+        """A message once the solids are at rest ([bpm].rest_ratio) or a loaded specimen is past its peak
+        ([bpm].stop_after_peak), else None."""
         ratio = self.cfg.table.rest_ratio
-        if ratio is None:
-            return None
-        u = self.asm.unbalanced()
-        if u < ratio:
-            return f"at rest: unbalanced-force ratio {u:.3g} < [bpm].rest_ratio = {ratio:g}"
+        if ratio is not None:
+            u = self.asm.unbalanced()
+            if u < ratio:
+                return f"at rest: unbalanced-force ratio {u:.3g} < [bpm].rest_ratio = {ratio:g}"
+        fraction = self.cfg.table.stop_after_peak
+        if fraction is not None:
+            load = self.load()
+            self.peak_load = max(self.peak_load, load)
+            if load < fraction * self.peak_load and np.any(self.asm.bonds.state != K.INTACT):
+                return (f"past the peak: the load fell to {load:.4g} N, below [bpm].stop_after_peak = {fraction:g} "
+                        f"of its peak {self.peak_load:.4g} N")
         return None
+
+    def load(self) -> float:
+        """The load on the solids: the magnitudes of the platens' forces and of the fixed or moving groups'
+        reactions, summed (N)."""
+        asm = self.asm
+        total = sum(float(np.hypot(*asm.fwall[k].sum(axis=0))) for k in range(len(self.cfg.platens)))
+        return total + sum(float(np.hypot(*asm.F[sel].sum(axis=0))) for _, _, sel in self.groups)
 
     def check(self, step: int, time: float) -> None:
         asm = self.asm
@@ -306,7 +323,8 @@ class BPMRuntime(Phase):
                 "bond_state": b.state.copy(), "bond_s": {k: v.copy() for k, v in b.s.items()},
                 "xbreak": b.xbreak.copy(), "recorded": self._recorded.copy(), "cracks": list(self.cracks),
                 "f_couple": self.f_couple.copy(), "t_couple": self.t_couple.copy(), "substeps": self.substeps,
-                "x_step": None if self._x_step is None else tuple(np.copy(v) for v in self._x_step)}
+                "x_step": None if self._x_step is None else tuple(np.copy(v) for v in self._x_step),
+                "peak_load": self.peak_load}
 
     def restore(self, snap) -> None:
         a, b = self.asm, self.asm.bonds
@@ -323,6 +341,7 @@ class BPMRuntime(Phase):
         self.t_couple[...] = snap["t_couple"]
         self.substeps = snap["substeps"]
         self._x_step = None if snap["x_step"] is None else tuple(np.copy(v) for v in snap["x_step"])
+        self.peak_load = snap.get("peak_load", 0.0)
 
     #: Coulomb friction coefficients of real contacts (rock, sand, glass, steel) lie in 0-1.5; above it a
     #: contact practically does not slip: accepted (a no-slip idealisation), with a warning among the notes
