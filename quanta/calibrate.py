@@ -93,7 +93,16 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
     for key in sorted(set(data) - allowed):
         problems.append(f"{key}: unknown key; accepted: {', '.join(sorted(allowed))}")
     params = []
-    for i, p in enumerate(data.get("parameter", [])):
+
+    def tables(key):
+        """The ``[[key]]`` tables; anything else is a problem (a ``[key]`` table written with one bracket)."""
+        value = data.get(key, [])
+        if isinstance(value, list) and all(isinstance(v, dict) for v in value):
+            return value
+        problems.append(f"{key}: expected [[{key}]] tables (two brackets: one table per {key}), got {value!r:.80}")
+        return []
+
+    for i, p in enumerate(tables("parameter")):
         where = f"parameter[{i}]"
         try:
             keys = p["keys"] if isinstance(p.get("keys"), list) else [p["keys"]]
@@ -113,7 +122,7 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
         except (TypeError, ValueError):
             problems.append(f"{where}: start and bounds must be numbers (bounds = [low, high])")
     tests = []
-    for i, t in enumerate(data.get("test", [])):
+    for i, t in enumerate(tables("test")):
         where = f"test[{i}]"
         try:
             scene = (path.parent / t["scene"]).resolve()
@@ -127,6 +136,10 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
     if not params:
         problems.append("parameter: none given ([[parameter]] tables with name, keys, start, bounds)")
     by_name = {p.name: p for p in params}
+    for name in sorted({p.name for p in params if sum(q.name == p.name for q in params) > 1}):
+        problems.append(f"parameter: the name {name!r} is given to more than one [[parameter]]")
+    for key in sorted({k for p in params for k in p.keys if sum(k in q.keys for q in params) > 1}):
+        problems.append(f"parameter: the key {key} is in more than one [[parameter]]; a key takes one value")
     for i, p in enumerate(params):
         seen, q = {p.name}, p
         while q is not None and q.relative_to is not None:
@@ -143,20 +156,30 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
         problems.append("parameter: every parameter is held (equal bounds): nothing to calibrate")
     if not tests:
         problems.append("test: none given ([[test]] tables with name, scene, metric)")
-    goal = {str(k): float(v) for k, v in data.get("target", {}).items()}
-    goal.update(targets or {})
-    if not goal:
+    goal = {}
+    raw_target = data.get("target", {})
+    if not isinstance(raw_target, dict):
+        problems.append(f"target = {raw_target!r:.80}: expected a [target] table of figure = value")
+        raw_target = {}
+    for k, v in {**raw_target, **(targets or {})}.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
+            problems.append(f"target.{k} = {v!r}: must be a positive number (the figures are matched in ratio)")
+        else:
+            goal[str(k)] = float(v)
+    if not goal and not any(p.startswith("target") for p in problems):
         problems.append("target: none given ([target] table, or --target FIGURE=VALUE)")
-    for k, v in goal.items():
-        if not (math.isfinite(v) and v > 0):
-            problems.append(f"target.{k} = {v}: must be a positive number (the figures are matched in ratio)")
-    n_seeds = int(seeds if seeds is not None else data.get("seeds", 5))
-    if n_seeds < 1:
-        problems.append(f"seeds = {n_seeds}: must be at least 1")
+    n_seeds = seeds if seeds is not None else data.get("seeds", 5)
+    if isinstance(n_seeds, bool) or not isinstance(n_seeds, int) or n_seeds < 1:
+        problems.append(f"seeds = {n_seeds!r}: must be a whole number, at least 1")
+        n_seeds = 1
+    tolerance = data.get("tolerance", 0.05)
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not 0 < tolerance < 1:
+        problems.append(f"tolerance = {tolerance!r}: must be a number between 0 and 1 (0.05: within 5 %)")
+        tolerance = 0.05
     if problems:
         raise QuantaError(f"{path}: {len(problems)} problem(s) in the calibration file:\n" +
                           "\n".join("  - " + p for p in problems))
-    return Calibration(path, params, tests, goal, n_seeds, float(data.get("tolerance", 0.05)), str(data.get("note", "")))
+    return Calibration(path, params, tests, goal, n_seeds, float(tolerance), str(data.get("note", "")))
 
 
 @dataclass
@@ -169,12 +192,14 @@ class Evaluation:
 
     @property
     def worst(self) -> float:
-        return max((abs(e) for e in self.errors.values()), default=math.inf)
+        """The largest |relative error|; a figure that is not a finite number counts as infinitely off."""
+        return max((abs(e) if math.isfinite(e) else math.inf for e in self.errors.values()), default=math.inf)
 
     @property
     def cost(self) -> float:
         """The optimiser's objective: the sum of squared log-ratios of the figures to their targets."""
-        return sum(math.log1p(e) ** 2 if e > -1 else math.log(1e3) ** 2 for e in self.errors.values())
+        return sum(math.log1p(e) ** 2 if math.isfinite(e) and e > -1 else math.log(1e3) ** 2
+                   for e in self.errors.values())
 
 
 @dataclass
@@ -182,6 +207,7 @@ class CalibrationResult:
     best: Evaluation
     evaluations: list[Evaluation] = field(default_factory=list)
     reached: bool = False
+    finished: bool = False
     runs: int = 0
     reused: int = 0
     wall: float = 0.0
@@ -295,6 +321,8 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
         rank = (ev.worst > cal.tolerance, ev.cost)  # within the tolerance first, then the smallest objective
         if result.best is None or rank < (result.best.worst > cal.tolerance, result.best.cost):
             result.best = ev
+        result.wall = time.perf_counter() - t0
+        write_report(out, cal, result)  # kept as it goes: a stop or Ctrl-C leaves the evaluations so far
         if ev.worst <= cal.tolerance:
             raise _Reached
 
@@ -324,6 +352,7 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
     except _Reached:
         pass
     result.reached = result.best is not None and result.best.worst <= cal.tolerance
+    result.finished = True
     result.wall = time.perf_counter() - t0
     write_report(out, cal, result)
     return result
@@ -338,8 +367,13 @@ def _log_ratio(value: float, target: float) -> float:
 
 
 def _step(x: float, lo: float, hi: float) -> float:
-    """The forward step in log space, backwards where the upper bound is closer than it."""
-    return STEP if x + STEP <= hi else -STEP
+    """The forward step in log space, backwards where the upper bound is closer than it, and no longer
+    than the room inside the bounds."""
+    if x + STEP <= hi:
+        return STEP
+    if x - STEP >= lo:
+        return -STEP
+    return (hi - x) if hi - x >= x - lo else -(x - lo)
 
 
 def write_report(out: Path, cal: Calibration, res: CalibrationResult) -> None:
@@ -351,5 +385,5 @@ def write_report(out: Path, cal: Calibration, res: CalibrationResult) -> None:
     out.mkdir(parents=True, exist_ok=True)
     (out / "calibration.json").write_text(json.dumps({
         "file": str(cal.file), "targets": cal.targets, "seeds": cal.seeds, "tolerance": cal.tolerance,
-        "reached": res.reached, "runs": res.runs, "reused": res.reused, "wall_s": res.wall,
+        "reached": res.reached, "finished": res.finished, "runs": res.runs, "reused": res.reused, "wall_s": res.wall,
         "best": ev(res.best) if res.best else None, "evaluations": [ev(e) for e in res.evaluations]}, indent=1))

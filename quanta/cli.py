@@ -187,7 +187,7 @@ def plan(scene, overrides):
               help="run on the Dask cluster whose scheduler is at ADDRESS (e.g. tcp://10.0.0.5:8786)")
 @click.option("--timeout", type=float, default=10.0, show_default=True, help="seconds to wait for the scheduler")
 @click.option("--retries", type=click.IntRange(min=0), default=2, show_default=True,
-              help="times a run lost with its worker is run again")
+              help="times a run lost with a local worker is run again (on Dask: the scheduler's allowed-failures)")
 @click.option("--plot", "plot_y", default=None, metavar="FIGURE",
               help="plot FIGURE (a table column) against the first varied key (or --x) into OUTPUT/sweep.png")
 @click.option("--x", "plot_x", default=None, metavar="KEY", help="the varied key on the plot's x axis")
@@ -211,14 +211,14 @@ def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, 
         click.echo(f"interrupted: the runs finished so far are kept in {out} (and in {Path(out) / 'sweep.csv'}); "
                    "the same command goes on with the others", err=True)
         sys.exit(130)
-    click.echo(f"{len(res.rows)} run(s): {res.ran} ran, {res.skipped} done before, {res.failed} not completed; "
+    click.echo(f"{len(res.rows)} run(s): {res.ran} ran, {res.skipped} done before, {res.not_completed} not completed; "
                f"{res.wall:.1f} s; table: {res.table}")
     if plot_y:
         x = plot_x or (res.keys[0] if res.keys else None)
         if x is None:
             raise QuantaError("--plot needs a varied key for its x axis (--vary or --x)")
         click.echo(f"plot: {plot_sweep(res.rows, x, plot_y, Path(out) / 'sweep.png', res.keys)}")
-    if res.failed:
+    if res.not_completed:
         sys.exit(1)
 
 

@@ -15,8 +15,9 @@ FILE.py[:FUNCTION]``, e.g. an example's compare script).
 
 Executors: a local process pool (``concurrent.futures``, spawned processes, one numba thread
 per run unless told otherwise) or a Dask cluster (``dask.distributed``) by its scheduler's
-address. A worker process that dies (killed, out of memory) loses only the run it was doing:
-finished runs are on disk, and the lost one is run again (``retries`` times).
+address. A worker process that dies (killed, out of memory) loses only runs in progress (on the local
+pool all of its workers' runs in progress: the pool replaces every worker; on Dask only its own):
+finished runs are on disk, and the lost ones are run again.
 
 The core knows no physics here either: keys, values and figures are the scene's and the metric
 function's.
@@ -163,7 +164,7 @@ def prepare(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), re
             problems.append(f"--seeds {seeds}: the scene {scene} has no key named seed; name the key(s) to vary "
                             "with --seed-key (e.g. --seed-key solid.rock.genesis.seed)")
         for key in seed_key:
-            if key not in known:
+            if key not in known and not _settable(base.raw, key):
                 close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
                 problems.append(f"--seed-key {key}: the scene {scene} has no such key" +
                                 (f"; did you mean {close[0]}?" if close else ""))
@@ -291,16 +292,35 @@ def run_one(task: dict) -> dict:
     return row
 
 
+def metric_id(spec: str | None) -> str | None:
+    """``spec`` and a digest of its file: a row's figures are those of this metric, as its file is now."""
+    if not spec:
+        return None
+    path = Path(spec.partition(":")[0])
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    except OSError:
+        digest = "missing"
+    return f"{spec}#{digest}"
+
+
 def add_metric(row: dict, h5: Path, spec: str | None) -> None:
-    """The metric function's figures of a completed run, into ``row`` (a failure: the row's message)."""
-    row["_metric"] = spec
+    """The metric function's figures of a completed run, into ``row`` (a failure: the row's message);
+    the figures of an earlier metric go first."""
+    for key in row.pop("_metric_keys", []):
+        row.pop(key, None)
+    if str(row.get("message", "")).startswith("metric failed"):
+        row["message"] = ""
+    row["_metric"] = metric_id(spec)
     if not spec or row["status"] != "completed":
         return
     try:
-        figures = load_metric(spec)(h5)
-        row.update({str(k): (float(v) if isinstance(v, (int, float)) else v) for k, v in dict(figures).items()})
+        figures = {str(k): (float(v) if isinstance(v, (int, float)) else v) for k, v in dict(load_metric(spec)(h5)).items()}
     except Exception as exc:  # noqa: BLE001 - the metric's failure is this row's message
         row["message"] = f"metric failed: {type(exc).__name__}: {exc}"
+        return
+    row.update(figures)
+    row["_metric_keys"] = sorted(figures)
 
 
 def write_row(out: Path, row: dict) -> None:
@@ -354,52 +374,73 @@ class LocalPool:
         return f"{self.name}: {self.workers} worker(s), {self.threads} numba thread(s) each"
 
     def map(self, tasks: list[dict], retries: int, on_done):
+        """Run ``tasks``, at most ``workers`` at a time (nothing waits queued inside the pool: a broken pool
+        loses only the runs in progress, and Ctrl-C stops at once)."""
         import multiprocessing
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
         from concurrent.futures.process import BrokenProcessPool
 
         pending = {t["run_id"]: t for t in tasks}
         attempts = dict.fromkeys(pending, 0)
-        finished_any = False
         ctx = multiprocessing.get_context("spawn")  # fork after numba's threads started is unsafe
         while pending:
-            with ProcessPoolExecutor(max_workers=min(self.workers, len(pending)), mp_context=ctx,
-                                     initializer=_init_worker, initargs=(self.threads,)) as pool:
-                futures = {pool.submit(run_one, t): rid for rid, t in pending.items()}
-                broken = False
-                while futures:
-                    finished, _ = wait(futures, return_when=FIRST_COMPLETED)
+            queue = list(pending)
+            pool = ProcessPoolExecutor(max_workers=min(self.workers, len(pending)), mp_context=ctx,
+                                       initializer=_init_worker, initargs=(self.threads,))
+            inflight: dict = {}
+            lost: list[str] = []
+            try:
+                while (queue or inflight) and not lost:
+                    while queue and len(inflight) < self.workers:
+                        rid = queue.pop(0)
+                        inflight[pool.submit(run_one, pending[rid])] = rid
+                    finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
                     for fut in finished:
-                        rid = futures.pop(fut)
+                        rid = inflight.pop(fut)
                         try:
                             row = fut.result()
                         except BrokenProcessPool:
-                            broken = True
+                            lost.append(rid)
                             continue
                         except Exception as exc:  # noqa: BLE001 - e.g. a task that could not be sent
                             row = _lost(pending[rid], f"{type(exc).__name__}: {exc}")
                         pending.pop(rid)
-                        finished_any = True
                         on_done(row)
-                    if broken:
-                        break
-            if broken and not finished_any:
-                raise QuantaError("the sweep's worker processes died before any run finished. A Python script "
-                                  "that calls run_sweep or calibrate must do so under `if __name__ == \"__main__\":` "
-                                  "(the workers are spawned processes that import the script again); otherwise see "
-                                  "their messages above")
-            if broken:
-                for rid in list(pending):
-                    attempts[rid] += 1
-                    if attempts[rid] > retries:
-                        task = pending.pop(rid)
-                        on_done(_lost(task, f"the worker process died {attempts[rid]} times while this run was "
-                                            "pending or running"))
+                lost += list(inflight.values())  # a broken pool stops its other workers too
+            except BaseException:  # Ctrl-C: no new runs; the workers' runs stop at their next step
+                _stop_pool(pool)
+                raise
+            pool.shutdown(wait=True, cancel_futures=True)
+            out = Path(pending[lost[0]]["out"]) if lost else None
+            for rid in lost:
+                row = done_row(out, rid)  # finished, but its result was not collected before the break
+                if row is not None:
+                    pending.pop(rid)
+                    on_done(row)
+                    continue
+                attempts[rid] += 1
+                if attempts[rid] > retries:
+                    on_done(_lost(pending.pop(rid), f"the worker process died {attempts[rid]} times while this "
+                                  "run was going (a Python script that calls run_sweep must call it under "
+                                  "`if __name__ == \"__main__\":`; otherwise see the workers' messages above)"))
+
+
+def _stop_pool(pool) -> None:
+    """Cancel what has not started and end the worker processes (they have the interrupt too)."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in list(getattr(pool, "_processes", {}).values()):  # private, but the only handle there is
+        try:
+            proc.join(timeout=5.0)
+            if proc.is_alive():
+                proc.terminate()
+        except (OSError, ValueError, AttributeError):
+            pass
 
 
 class DaskCluster:
-    """A ``dask.distributed`` cluster by its scheduler's address; the scheduler reschedules the run of a
-    worker that dies (``retries`` more times for a run that raised)."""
+    """A ``dask.distributed`` cluster by its scheduler's address. The scheduler reschedules the runs of a
+    worker that dies, up to its ``distributed.scheduler.allowed-failures`` (default 3) times; ``retries``
+    is for a task that raised (quanta's runs report their failures in their rows instead)."""
 
     name = "Dask cluster"
 
@@ -438,13 +479,17 @@ class DaskCluster:
                                      retries=retries)
             by_key[fut.key] = t
             futures.append(fut)
-        for fut in as_completed(futures):
-            task = by_key[fut.key]
-            try:
-                row = fut.result()
-            except Exception as exc:  # noqa: BLE001 - KilledWorker after the scheduler's allowed failures
-                row = _lost(task, f"{type(exc).__name__}: {exc}")
-            on_done(row)
+        try:
+            for fut in as_completed(futures):
+                task = by_key[fut.key]
+                try:
+                    row = fut.result()
+                except Exception as exc:  # noqa: BLE001 - KilledWorker after the scheduler's allowed failures
+                    row = _lost(task, f"{type(exc).__name__}: {exc}")
+                on_done(row)
+        except BaseException:  # Ctrl-C: take back what has not run
+            self.client.cancel(futures)
+            raise
 
     def close(self):
         self.client.close()
@@ -469,6 +514,11 @@ class SweepResult:
 
     def column(self, name: str) -> list:
         return [r.get(name) for r in self.rows]
+
+    @property
+    def not_completed(self) -> int:
+        """Rows of the whole table (done before or now) whose run did not complete."""
+        return sum(r.get("status") != "completed" for r in self.rows)
 
 
 def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), out="sweep", metric=None,
@@ -505,7 +555,7 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
         row = done_row(out, c.run_id)
         if row is not None:  # the same scene under other words (a value the scene has already) is the same run
             row.update(c.values, **({"seed": c.seed} if c.seed is not None else {}))
-            if row.get("_metric") != metric_path:
+            if row.get("_metric") != metric_id(metric_path) or str(row.get("message", "")).startswith("metric failed"):
                 add_metric(row, out / row["file"], metric_path)
             write_row(out, row)
             rows[c.run_id] = row
@@ -548,7 +598,7 @@ def _in_spawned_import() -> bool:
 
     frame = sys._getframe(1)
     while frame is not None:
-        if frame.f_globals.get("__name__") == "__mp_main__":
+        if frame.f_globals.get("__name__") == "__mp_main__" and frame.f_code.co_name == "<module>":
             return True
         frame = frame.f_back
     return False

@@ -111,7 +111,11 @@ def _final_state(scene: dict, serial: bool, monkeypatch) -> dict:
 
 def test_serial_kernels_step_bitwise_like_the_parallel_ones(monkeypatch):
     """Small assemblies step with the serial copy of the kernels: the same numbers, bit for bit, through
-    bond breaking (the pulled bar) and a genesis packing's contacts."""
+    bond breaking (the pulled bar) and a genesis packing's contacts (the genesis itself made by each copy:
+    the packing cache is bypassed)."""
+    import quanta_bpm.packing_cache as packing_cache
+
+    monkeypatch.setattr(packing_cache, "generate", lambda g, t, d, c: g.generate(t, d, c))
     packing = {
         "run": {"end_time": 5e-6, "progress": False},
         "domain": {"box": [[-0.01, 0.02], [-0.01, 0.02]]},

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from quanta.calibrate import calibrate, load_calibration
+from quanta.calibrate import Evaluation, calibrate, load_calibration
 from quanta.cli import main
 from quanta.errors import QuantaError
 from quanta.sweep import run_sweep
@@ -101,7 +101,7 @@ E = -1
         load_calibration(bad)
     text = str(err.value)
     for part in ("colour: unknown key", "parameter[0]: needs 0 < bounds[0] <= bounds[1] and start inside them",
-                 "parameter[1]: missing 'keys'", "test[0].scene: no such file", "target.E = -1.0: must be a positive",
+                 "parameter[1]: missing 'keys'", "test[0].scene: no such file", "target.E = -1: must be a positive",
                  "seeds = 0"):
         assert part in text, part
 
@@ -114,3 +114,30 @@ def test_cli_calibrate_bad_target_and_unknown_figure(tmp_path):
                                   "--max-evaluations", "1", "-o", str(tmp_path / "runs"), "--workers", "2"])
     assert r.exit_code == 2 and "sigma_x are not figures of any test" in r.output and "E, peaked" not in r.output
     assert "sigma_c" in r.output and "Traceback" not in r.output
+
+
+@pytest.mark.parametrize("text,message", [
+    ("[parameter]\nname = 'm'\n", "parameter: expected [[parameter]] tables"),
+    ("[test]\nname = 't'\n", "test: expected [[test]] tables"),
+    ("seeds = 'five'\n", "seeds = 'five': must be a whole number"),
+    ("seeds = 2.7\n", "seeds = 2.7: must be a whole number"),
+    ("tolerance = '5%'\n", "tolerance = '5%': must be a number between 0 and 1"),
+    ("tolerance = 0\n", "tolerance = 0: must be a number between 0 and 1"),
+    ("target = 5\n", "target = 5: expected a [target] table"),
+    ("[target]\nE = 'abc'\n", "target.E = 'abc': must be a positive number"),
+    ("[[parameter]]\nname = 'a'\nkeys = ['x.y']\nstart = 1\nbounds = [0.5, 2]\n"
+     "[[parameter]]\nname = 'a'\nkeys = ['x.y']\nstart = 1\nbounds = [0.5, 2]\n",
+     "the name 'a' is given to more than one"),
+])
+def test_calibration_file_types_are_checked(tmp_path, text, message):
+    path = tmp_path / "c.toml"
+    path.write_text(text)
+    with pytest.raises(QuantaError) as err:
+        load_calibration(path)
+    assert message in str(err.value), str(err.value)
+
+
+def test_a_figure_that_is_not_a_number_is_never_within_the_tolerance():
+    for errors in ({"E": 0.01, "sigma_c": float("nan")}, {"sigma_c": float("nan"), "E": 0.01}):
+        ev = Evaluation({}, {}, {}, errors)
+        assert ev.worst == float("inf") and np.isfinite(ev.cost)

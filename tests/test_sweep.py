@@ -11,7 +11,7 @@ from click.testing import CliRunner
 
 from quanta.cli import main
 from quanta.errors import QuantaError
-from quanta.sweep import (LocalPool, flat_keys, make_cases, parse_vary, plot_sweep, read_table, run_sweep,
+from quanta.sweep import (LocalPool, flat_keys, make_cases, parse_vary, plot_sweep, prepare, read_table, run_sweep,
                           seed_keys, split_values)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -202,3 +202,30 @@ def test_cli_sweep_prints_a_line_per_run_and_the_table(tmp_path):
 
 def test_local_pool_default_workers_fill_the_cores():
     assert LocalPool(threads=1).workers == max(1, os.cpu_count() or 1)
+
+
+def test_seed_key_may_be_a_key_left_at_its_default(tmp_path):
+    scene = tmp_path / "packing.toml"
+    scene.write_text(PACKING.replace(", seed = 1, max_steps", ", max_steps"))  # the genesis seed at its default
+    cases, _ = prepare(scene, {}, seeds=2, seed_key=["solid.rock.genesis.seed"])
+    assert [c.sets for c in cases] == [["solid.rock.genesis.seed=1"], ["solid.rock.genesis.seed=2"]]
+    with pytest.raises(QuantaError, match="genesis.sed = 1: unknown key.*did you mean 'seed'"):
+        prepare(scene, {}, seeds=2, seed_key=["solid.rock.genesis.sed"])
+
+
+def test_a_done_run_gets_the_figures_of_the_metric_as_its_file_is_now(tmp_path):
+    metric = tmp_path / "m.py"
+    out = tmp_path / "sw"
+
+    def sweep():
+        return run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6"]}, sets=SHORT, out=out, workers=1,
+                         metric=str(metric), log=lambda _: None).rows[0]
+
+    metric.write_text("def metrics(path):\n    return {'a': 1.0}\n")
+    assert sweep()["a"] == 1.0
+    metric.write_text("def metrics(path):\n    raise RuntimeError('broken')\n")
+    row = sweep()
+    assert "a" not in row and row["message"].startswith("metric failed: RuntimeError: broken")
+    metric.write_text("def metrics(path):\n    return {'b': 2.0}\n")
+    row = sweep()
+    assert row["b"] == 2.0 and "a" not in row and row["message"] == "" and row["status"] == "completed"

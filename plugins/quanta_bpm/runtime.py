@@ -67,6 +67,9 @@ class BPMRuntime(Phase):
             raise SceneError([Problem(cfg.file, "domain.box", dom, str(e))]) from None
         self._install_bonds()
         self._groups()
+        if t.stop_after_peak is not None and not cfg.platens and not np.any(asm.motion != K.FREE):
+            raise SceneError([Problem(cfg.file, "bpm.stop_after_peak", t.stop_after_peak,
+                                      "needs a load to watch: a [[platen]] or a fixed or moving group")])
         self._initial_state()
         if cfg.platens:
             asm.set_walls([self._seated(p) for p in cfg.platens], [p.normal for p in cfg.platens],
@@ -88,8 +91,8 @@ class BPMRuntime(Phase):
         self.coupled = False
         self.substeps = 1
         self._x_step = None  # positions and rotations at the start of the last step (displacement-averaged velocity)
-        #: the largest load seen so far ([bpm].stop_after_peak), N
-        self.peak_load = 0.0
+        #: [bpm].stop_after_peak: the largest load so far (N), the broken bonds then, checks below it in a row
+        self.peak_load, self.broken_at_peak, self.below_peak = 0.0, 0, 0
 
     # -- set-up ------------------------------------------------------------------------
     def _install_bonds(self):
@@ -277,10 +280,16 @@ class BPMRuntime(Phase):
         fraction = self.cfg.table.stop_after_peak
         if fraction is not None:
             load = self.load()
-            self.peak_load = max(self.peak_load, load)
-            if load < fraction * self.peak_load and np.any(self.asm.bonds.state != K.INTACT):
+            broken = int(np.count_nonzero(self.asm.bonds.state != K.INTACT))
+            if load > self.peak_load:
+                self.peak_load, self.broken_at_peak = load, broken
+            # past the peak: below the fraction, bonds broken since the peak, and so at two checks in a row (a
+            # transient dip at the start, or one early break, does not end the test)
+            self.below_peak = self.below_peak + 1 if load < fraction * self.peak_load and broken > self.broken_at_peak \
+                else 0
+            if self.below_peak >= 2:
                 return (f"past the peak: the load fell to {load:.4g} N, below [bpm].stop_after_peak = {fraction:g} "
-                        f"of its peak {self.peak_load:.4g} N")
+                        f"of its peak {self.peak_load:.4g} N, with {broken - self.broken_at_peak} bonds broken since")
         return None
 
     def load(self) -> float:
@@ -288,7 +297,8 @@ class BPMRuntime(Phase):
         reactions, summed (N)."""
         asm = self.asm
         total = sum(float(np.hypot(*asm.fwall[k].sum(axis=0))) for k in range(len(self.cfg.platens)))
-        return total + sum(float(np.hypot(*asm.F[sel].sum(axis=0))) for _, _, sel in self.groups)
+        return total + sum(float(np.hypot(*asm.F[sel].sum(axis=0))) for _, _, sel in self.groups
+                           if asm.motion[sel[0]] != K.FREE)
 
     def check(self, step: int, time: float) -> None:
         asm = self.asm
@@ -324,7 +334,7 @@ class BPMRuntime(Phase):
                 "xbreak": b.xbreak.copy(), "recorded": self._recorded.copy(), "cracks": list(self.cracks),
                 "f_couple": self.f_couple.copy(), "t_couple": self.t_couple.copy(), "substeps": self.substeps,
                 "x_step": None if self._x_step is None else tuple(np.copy(v) for v in self._x_step),
-                "peak_load": self.peak_load}
+                "peak": (self.peak_load, self.broken_at_peak, self.below_peak)}
 
     def restore(self, snap) -> None:
         a, b = self.asm, self.asm.bonds
@@ -341,7 +351,7 @@ class BPMRuntime(Phase):
         self.t_couple[...] = snap["t_couple"]
         self.substeps = snap["substeps"]
         self._x_step = None if snap["x_step"] is None else tuple(np.copy(v) for v in snap["x_step"])
-        self.peak_load = snap.get("peak_load", 0.0)
+        self.peak_load, self.broken_at_peak, self.below_peak = snap.get("peak", (0.0, 0, 0))
 
     #: Coulomb friction coefficients of real contacts (rock, sand, glass, steel) lie in 0-1.5; above it a
     #: contact practically does not slip: accepted (a no-slip idealisation), with a warning among the notes
