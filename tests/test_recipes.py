@@ -87,6 +87,17 @@ def test_a_scene_naming_only_kernel_and_eos_gets_its_class_recipe(example, drop,
     assert f"flow class, {flow_class!r}" in note and all(f"{slot} = " in note for slot in drop)
 
 
+def test_a_droplet_in_a_box_periodic_all_round_has_a_free_surface():
+    """Periodic on both axes with no walls, but the fluid does not fill the box: not an unbounded shear
+    flow (whose recipe shifts particles, measured to throw surface particles out), a free surface."""
+    drop = ["sph.density=", "sph.density_diffusion=", "sph.shifting=",
+            "fluid.fluid.fill={circle = {centre = [0.5, 0.5], radius = 0.25}, spacing = 0.02}",
+            "fluid.fluid.velocity=[0.0, 0.0]"]
+    sim = Simulation(load_scene(ROOT / "examples/taylor_green/scene.toml", overrides=drop))
+    cfg = sim.phase("sph").cfg
+    assert cfg.flow_class == "free surface" and "shifting" not in cfg.chosen
+
+
 def test_naming_a_scheme_slot_keeps_the_scene_as_written():
     cls, chosen, notes = _defaults(ROOT / "examples/cavity/re100.toml", ("shifting",))
     assert (cls, chosen, notes) == (None, {}, [])

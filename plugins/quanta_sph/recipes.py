@@ -74,10 +74,13 @@ def raw_defaults(raw_sph: dict, n_fluids: int, eos_cls, inviscid: bool) -> tuple
 
 
 def liquid_class(fluid_x, fluid_zone, fluid_vol, walls, box, periodic, kernel, h) -> str:
-    """Free surface, unbounded shear or confined, for one liquid, from its particles and the walls'."""
+    """Free surface, unbounded shear or confined, for one liquid, from its particles and the walls'.
+    The free-surface test comes first: a droplet in a box periodic all round has a free surface."""
+    if free_surface(fluid_x, fluid_zone, fluid_vol, walls, box, periodic, kernel, h):
+        return "free surface"
     if all(periodic) and not walls and not any((z != 0).any() for z in fluid_zone):
         return "unbounded shear"
-    return "free surface" if free_surface(fluid_x, fluid_zone, fluid_vol, walls, box, periodic, kernel, h) else "confined"
+    return "confined"
 
 
 def free_surface(fluid_x, fluid_zone, fluid_vol, walls, box, periodic, kernel, h, chunk=50_000) -> bool:
