@@ -22,7 +22,8 @@ the tests (a scene, ``--set`` overrides for it, and a metric function ``metrics(
 over the logarithms of the parameters with ``scipy.optimize.least_squares`` (trust-region reflective,
 inside the bounds). Every evaluation of the figures at some parameter values is one sweep per test
 (:func:`quanta.sweep.run_sweep`, every seed, on the local pool or a Dask cluster); the Jacobian is
-forward differences whose points run together in one sweep per test. Runs land in
+forward differences whose points run together in one sweep per test, or, after a step that cut the
+objective by 4 or more, Broyden's rank-one update of the last one, which costs no runs. Runs land in
 ``OUT/<test>/`` under the sweep's names, so a point met again, or a calibration run again after a
 crash, reuses them. It stops as soon as every figure is within the tolerance of its target.
 
@@ -41,6 +42,9 @@ from .errors import QuantaError
 
 #: forward-difference step of the Jacobian, in the logarithm of a parameter (a 10 % change)
 STEP = 0.1
+#: after a step that cut the objective below this fraction, the Jacobian is Broyden's update of the last
+#: one (no runs); after a poorer step it is differenced again (one run per parameter and seed and test)
+BROYDEN_BELOW = 0.25
 
 
 @dataclass
@@ -331,17 +335,27 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
         seen(ev, "evaluation")
         return np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
 
+    last = {}  # the point, residuals and Jacobian of the last call
+
     def jacobian(x):
-        steps = [np.where(np.arange(len(x)) == j, x + _step(x[j], lo[j], hi[j]), x) for j in range(len(x))]
         base = residuals(x) if tuple(np.round(x, 12)) not in cache else np.array(
             [_log_ratio(cache[tuple(np.round(x, 12))].figures[f], cal.targets[f]) for f in wanted])
-        evs = evaluate(steps)
-        for ev in evs:
-            seen(ev, "difference point")
-        jac = np.empty((len(wanted), len(x)))
-        for j, ev in enumerate(evs):
-            r = np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
-            jac[:, j] = (r - base) / (steps[j][j] - x[j])
+        if last and np.sum(base ** 2) < BROYDEN_BELOW * np.sum(last["r"] ** 2):
+            # a good step: Broyden's update of the last Jacobian along it, no runs (a poor one: differences again)
+            s_, y_ = x - last["x"], base - last["r"]
+            jac = last["J"] + np.outer(y_ - last["J"] @ s_, s_) / float(s_ @ s_)
+            log(f"  Jacobian: Broyden update along the last step (its objective {np.sum(base ** 2):.3g} against "
+                f"{np.sum(last['r'] ** 2):.3g})")
+        else:
+            steps = [np.where(np.arange(len(x)) == j, x + _step(x[j], lo[j], hi[j]), x) for j in range(len(x))]
+            evs = evaluate(steps)
+            for ev in evs:
+                seen(ev, "difference point")
+            jac = np.empty((len(wanted), len(x)))
+            for j, ev in enumerate(evs):
+                r = np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
+                jac[:, j] = (r - base) / (steps[j][j] - x[j])
+        last.update(x=np.array(x), r=base, J=jac)
         return jac
 
     log(f"calibrating {', '.join(names)} to " + ", ".join(f"{f} = {cal.targets[f]:.4g}" for f in wanted) +
