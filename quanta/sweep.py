@@ -5,7 +5,7 @@ cartesian product of the varied values (or a list of cases, or both: each case u
 product), each combination once per seed, into ``out/run-<id>.h5``, where ``<id>`` is a hash of
 the scene data after the case's overrides: the same scene and overrides give the same file. A
 run's figures go to ``out/run-<id>.json`` (written by the process that ran it, as it finishes) and
-into the table ``out/sweep.csv`` (rewritten after every run); a run whose JSON and run file are
+into the table ``out/sweep.csv`` (and ``out/sweep.h5``, rewritten after every run); a run whose JSON and run file are
 there from before is not run again, so a sweep killed half way resumes where it stopped.
 
 Figures of each run: its status (``completed``, ``blow-up``, ``refused``, ``failed``), steps, wall
@@ -620,6 +620,29 @@ def write_table(path: Path, rows: list[dict], keys) -> None:
         for r in rows:
             w.writerow({k: r.get(k, "") for k in cols})
     os.replace(fh.name, path)
+    write_hdf5_table(path.with_suffix(".h5"), rows, cols)
+
+
+def write_hdf5_table(path: Path, rows: list[dict], cols) -> None:
+    """The same table as HDF5 (``sweep.h5``): a group ``table`` with one dataset per column, in the CSV's
+    order (attribute ``columns``): numbers as float64 (NaN where a row has none), the rest as UTF-8
+    strings. h5py is quanta's own dependency already; pandas users read the CSV."""
+    import h5py
+    import numpy as np
+
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".h5.tmp")
+    os.close(fd)
+    with h5py.File(tmp, "w") as f:
+        g = f.create_group("table")
+        g.attrs["columns"] = json.dumps(list(cols))
+        for c in cols:
+            name = c.replace("/", "|")  # a dataset name, not a path
+            values = [_number(r.get(c, "")) for r in rows]
+            if values and all(isinstance(v, float) or v == "" for v in values):
+                g.create_dataset(name, data=np.array([v if isinstance(v, float) else math.nan for v in values]))
+            else:
+                g.create_dataset(name, data=np.array([str(v) for v in values], dtype=h5py.string_dtype()))
+    os.replace(tmp, path)
 
 
 def read_table(path) -> list[dict]:

@@ -89,6 +89,13 @@ def test_sweep_writes_one_file_per_scene_a_table_and_resumes(tmp_path):
     assert res2.skipped == 4 and res2.ran == 2 and len(read_table(out / "sweep.csv")) == 6
     assert all((out / f"run-{rid}.h5").stat().st_mtime_ns == t for rid, t in stamp.items())
     assert any("4 done before" in line for line in lines)
+    import h5py
+
+    with h5py.File(out / "sweep.h5", "r") as f:  # the same table as HDF5
+        cols = json.loads(f["table"].attrs["columns"])
+        assert cols[:4] == ["run_id", "file", "fluid.water.nu", "sph.eos.c0"]
+        assert list(f["table/steps"][:]) == [r["steps"] for r in read_table(out / "sweep.csv")]
+        assert [s.decode() for s in f["table/status"][:]] == ["completed"] * 6
     png = plot_sweep(res2.rows, "fluid.water.nu", "steps", tmp_path / "steps.png", res2.keys)
     assert png.stat().st_size > 1000
     with pytest.raises(QuantaError, match="no column 'step'.*did you mean 'steps'"):
