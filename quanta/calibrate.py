@@ -269,9 +269,12 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
         vals = key_values(x)
         return [f"{k}={vals[p.name]!r}" for p in cal.parameters for k in p.keys if k in has[test.name]]
 
+    def point(x) -> tuple:
+        return tuple(np.round(x, 12))
+
     def evaluate(points) -> list[Evaluation]:
         """The figures at each of ``points`` (log parameters): one sweep per test over points x seeds."""
-        todo = [x for x in points if tuple(np.round(x, 12)) not in cache]
+        todo = [x for x in points if point(x) not in cache]
         if todo:
             by_point = [dict() for _ in todo]
             spread = [dict() for _ in todo]
@@ -312,8 +315,8 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
                 errors = {f: by_point[k][f] / cal.targets[f] - 1.0 for f in wanted}
                 ev = Evaluation(values, {f: by_point[k][f] for f in wanted}, {f: spread[k][f] for f in wanted},
                                 errors, settings)
-                cache[tuple(np.round(x, 12))] = ev
-        return [cache[tuple(np.round(x, 12))] for x in points]
+                cache[point(x)] = ev
+        return [cache[point(x)] for x in points]
 
     def seen(ev: Evaluation, what: str) -> None:
         if ev in result.evaluations:
@@ -330,16 +333,18 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
         if ev.worst <= cal.tolerance:
             raise _Reached
 
+    def ratios(ev: Evaluation):
+        return np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
+
     def residuals(x):
         ev = evaluate([x])[0]
         seen(ev, "evaluation")
-        return np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
+        return ratios(ev)
 
     last = {}  # the point, residuals and Jacobian of the last call
 
     def jacobian(x):
-        base = residuals(x) if tuple(np.round(x, 12)) not in cache else np.array(
-            [_log_ratio(cache[tuple(np.round(x, 12))].figures[f], cal.targets[f]) for f in wanted])
+        base = residuals(x)  # from the cache: least_squares evaluated x before asking for its Jacobian
         if last and np.sum(base ** 2) < BROYDEN_BELOW * np.sum(last["r"] ** 2):
             # a good step: Broyden's update of the last Jacobian along it, no runs (a poor one: differences again)
             s_, y_ = x - last["x"], base - last["r"]
@@ -353,8 +358,7 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
                 seen(ev, "difference point")
             jac = np.empty((len(wanted), len(x)))
             for j, ev in enumerate(evs):
-                r = np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
-                jac[:, j] = (r - base) / (steps[j][j] - x[j])
+                jac[:, j] = (ratios(ev) - base) / (steps[j][j] - x[j])
         last.update(x=np.array(x), r=base, J=jac)
         return jac
 

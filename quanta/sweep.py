@@ -27,7 +27,7 @@ from __future__ import annotations
 import csv
 import difflib
 import hashlib
-import importlib.util
+import io
 import itertools
 import json
 import math
@@ -101,24 +101,26 @@ class Case:
 
 
 def seed_keys(raw: dict) -> list[str]:
-    """Every dotted key of the scene data whose last part is ``seed`` (list entries by name where they have one)."""
-    return sorted(k for k in flat_keys(raw) if k.rsplit(".", 1)[-1] == "seed")
+    """Every dotted key of the scene data whose last part is ``seed``, once each (a list entry by its name
+    where it has one, else by its index)."""
+    return sorted(k for k in flat_keys(raw, both=False) if k.rsplit(".", 1)[-1] == "seed")
 
 
-def flat_keys(node, prefix: str = "") -> set[str]:
-    """The dotted keys of scene data, as ``--set`` writes them (a list entry by its ``name`` and by its index)."""
+def flat_keys(node, prefix: str = "", both: bool = True) -> set[str]:
+    """The dotted keys of scene data, as ``--set`` writes them: a list entry by its index and by its
+    ``name`` (``both``), or by its name alone where it has one."""
     keys = set()
     if isinstance(node, dict):
         for k, v in node.items():
             path = f"{prefix}{k}"
             keys.add(path)
-            keys |= flat_keys(v, path + ".")
+            keys |= flat_keys(v, path + ".", both)
     elif isinstance(node, list):
         for i, v in enumerate(node):
             if isinstance(v, dict):
-                labels = [str(i)] + ([str(v["name"])] if "name" in v else [])
-                for label in labels:
-                    keys |= flat_keys(v, f"{prefix}{label}.")
+                named = [str(v["name"])] if "name" in v else []
+                for label in ([str(i)] + named if both or not named else named):
+                    keys |= flat_keys(v, f"{prefix}{label}.", both)
     return keys
 
 
@@ -215,18 +217,9 @@ def load_metric(spec: str | None):
     if not path.is_file():
         raise QuantaError(f"--metric {spec}: no such file {path}; give FILE.py[:FUNCTION], e.g. "
                           "--metric examples/rock_fracture/compare.py:metrics")
-    mod_name = "quanta_metric_" + hashlib.sha256(str(path.resolve()).encode()).hexdigest()[:12]
-    spec_ = importlib.util.spec_from_file_location(mod_name, path)
-    module = importlib.util.module_from_spec(spec_)
-    import sys
+    from .scripts import import_script
 
-    sys.path.insert(0, str(path.resolve().parent))  # the script's own imports (a compare script's helpers)
-    try:
-        spec_.loader.exec_module(module)
-    except Exception as exc:  # noqa: BLE001 - the user's script: say which and why
-        raise QuantaError(f"--metric {spec}: importing {path} failed: {type(exc).__name__}: {exc}") from None
-    finally:
-        sys.path.remove(str(path.resolve().parent))
+    module = import_script(path, f"--metric {spec}")  # once per worker and content, not once per run
     fn = getattr(module, name, None)
     if not callable(fn):
         funcs = sorted(n for n, v in vars(module).items() if callable(v) and not n.startswith("_"))
@@ -261,9 +254,7 @@ def run_one(task: dict) -> dict:
     before = done_row(out, task["run_id"])
     if before is not None:  # a run finished by a worker lost before its result was collected (Dask recomputes it)
         return before
-    row = {"run_id": task["run_id"], "file": h5.name, **task["values"],
-           **({"seed": task["seed"]} if task["seed"] is not None else {}),
-           "status": "failed", "message": "", "steps": 0, "sim_time": 0.0, "particles": 0}
+    row = _lost(task, "")
     try:
         from .errors import SimulationError
         from .io.reader import Run
@@ -329,7 +320,7 @@ def write_row(out: Path, row: dict) -> None:
 
 def _atomic_write(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+    with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
         fh.write(text)
     os.replace(tmp, path)
 
@@ -356,85 +347,116 @@ def done_row(out: Path, run_id: str) -> dict | None:
 
 
 # -- executors ------------------------------------------------------------------------------------
-def _init_worker(threads: int) -> None:
+def _worker_loop(conn, threads: int) -> None:
+    """A local worker: run the tasks that come down ``conn``, a row back for each, until ``None`` or the
+    parent is gone."""
     os.environ.setdefault("NUMBA_NUM_THREADS", str(threads))
+    try:
+        while (task := conn.recv()) is not None:
+            conn.send(run_one(task))
+    except (EOFError, OSError, KeyboardInterrupt):  # the sweep stopped: its runs stop at their next step
+        pass
 
 
 class LocalPool:
-    """A ``concurrent.futures`` process pool of spawned processes; a pool broken by a dying worker is
-    replaced and the runs it lost are submitted again."""
+    """Spawned worker processes on this machine, each with its own pipe: a worker that dies loses only
+    its own run, which runs again on a new worker; the others go on.
+
+    (Not ``concurrent.futures.ProcessPoolExecutor``: a worker killed there breaks the whole pool, and
+    its clean-up waits for a worker whose run took the pool's SIGTERM as a request to stop gracefully
+    and went back to the queue's lock, which the dead worker held: the sweep hung.)"""
 
     name = "local process pool"
 
     def __init__(self, workers: int | None = None, threads: int = 1):
         self.workers = workers or max(1, (os.cpu_count() or 1) // max(threads, 1))
         self.threads = threads
+        self.started = 0  # worker processes started (a dead one's replacement included)
 
     def describe(self) -> str:
         return f"{self.name}: {self.workers} worker(s), {self.threads} numba thread(s) each"
 
     def map(self, tasks: list[dict], retries: int, on_done):
-        """Run ``tasks``, at most ``workers`` at a time (nothing waits queued inside the pool: a broken pool
-        loses only the runs in progress, and Ctrl-C stops at once)."""
+        """Run ``tasks``, one at a time per worker, at most ``workers`` at once. A worker reused for the
+        next run keeps its loaded compiled loops."""
         import multiprocessing
-        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-        from concurrent.futures.process import BrokenProcessPool
+        from multiprocessing.connection import wait
 
-        pending = {t["run_id"]: t for t in tasks}
-        attempts = dict.fromkeys(pending, 0)
         ctx = multiprocessing.get_context("spawn")  # fork after numba's threads started is unsafe
-        while pending:
-            queue = list(pending)
-            pool = ProcessPoolExecutor(max_workers=min(self.workers, len(pending)), mp_context=ctx,
-                                       initializer=_init_worker, initargs=(self.threads,))
-            inflight: dict = {}
-            lost: list[str] = []
-            try:
-                while (queue or inflight) and not lost:
-                    while queue and len(inflight) < self.workers:
-                        rid = queue.pop(0)
-                        inflight[pool.submit(run_one, pending[rid])] = rid
-                    finished, _ = wait(inflight, return_when=FIRST_COMPLETED)
-                    for fut in finished:
-                        rid = inflight.pop(fut)
-                        try:
-                            row = fut.result()
-                        except BrokenProcessPool:
-                            lost.append(rid)
-                            continue
-                        except Exception as exc:  # noqa: BLE001 - e.g. a task that could not be sent
-                            row = _lost(pending[rid], f"{type(exc).__name__}: {exc}")
-                        pending.pop(rid)
-                        on_done(row)
-                lost += list(inflight.values())  # a broken pool stops its other workers too
-            except BaseException:  # Ctrl-C: no new runs; the workers' runs stop at their next step
-                _stop_pool(pool)
-                raise
-            pool.shutdown(wait=True, cancel_futures=True)
-            out = Path(pending[lost[0]]["out"]) if lost else None
-            for rid in lost:
-                row = done_row(out, rid)  # finished, but its result was not collected before the break
-                if row is not None:
-                    pending.pop(rid)
-                    on_done(row)
-                    continue
+        pending = {t["run_id"]: t for t in tasks}
+        queue = list(pending)
+        attempts = dict.fromkeys(pending, 0)
+        idle: list = []  # (conn, process) waiting for a run
+        busy: dict = {}  # conn -> (process, run_id)
+
+        def start():
+            mine, theirs = ctx.Pipe()
+            proc = ctx.Process(target=_worker_loop, args=(theirs, self.threads), daemon=True)
+            proc.start()
+            self.started += 1
+            theirs.close()
+            return mine, proc
+
+        def lost(conn, rid):
+            conn.close()
+            row = done_row(Path(pending[rid]["out"]), rid)  # it finished, but died before it said so
+            if row is None:
                 attempts[rid] += 1
-                if attempts[rid] > retries:
-                    on_done(_lost(pending.pop(rid), f"the worker process died {attempts[rid]} times while this "
-                                  "run was going (a Python script that calls run_sweep must call it under "
-                                  "`if __name__ == \"__main__\":`; otherwise see the workers' messages above)"))
+                if attempts[rid] <= retries:
+                    queue.insert(0, rid)
+                    return
+                row = _lost(pending[rid], f"the worker process died {attempts[rid]} times while this run was "
+                            "going (a Python script that calls run_sweep must call it under "
+                            "`if __name__ == \"__main__\":`; otherwise see the workers' messages above)")
+            pending.pop(rid)
+            on_done(row)
 
-
-def _stop_pool(pool) -> None:
-    """Cancel what has not started and end the worker processes (they have the interrupt too)."""
-    pool.shutdown(wait=False, cancel_futures=True)
-    for proc in list(getattr(pool, "_processes", {}).values()):  # private, but the only handle there is
         try:
-            proc.join(timeout=5.0)
-            if proc.is_alive():
-                proc.terminate()
-        except (OSError, ValueError, AttributeError):
-            pass
+            while queue or busy:
+                while queue and (idle or len(busy) < self.workers):
+                    conn, proc = idle.pop() if idle else start()
+                    rid = queue.pop(0)
+                    try:
+                        conn.send(pending[rid])
+                    except OSError:  # it died while idle
+                        lost(conn, rid)
+                        continue
+                    busy[conn] = (proc, rid)
+                ready = set(wait(list(busy) + [proc.sentinel for proc, _ in busy.values()]))
+                for conn, (proc, rid) in list(busy.items()):
+                    if conn not in ready and proc.sentinel not in ready:
+                        continue
+                    del busy[conn]
+                    try:
+                        row = conn.recv() if conn.poll() else None
+                    except (EOFError, OSError):
+                        row = None
+                    if row is None:
+                        proc.join(timeout=1.0)
+                        lost(conn, rid)
+                        continue
+                    pending.pop(rid)
+                    idle.append((conn, proc))
+                    on_done(row)
+        finally:  # done, Ctrl-C or an error: no new runs; those going stop at their next step
+            _stop_workers([(conn, proc) for conn, (proc, _) in busy.items()] + idle)
+
+
+def _stop_workers(workers, grace: float = 5.0) -> None:
+    """End the worker processes: their pipes closed (an idle one exits), a run still going after ``grace``
+    s gets SIGTERM (it stops at its next step, file closed), and a process still there after that, SIGKILL."""
+    for conn, _ in workers:
+        conn.close()
+    deadline = time.monotonic() + grace
+    for _, proc in workers:
+        proc.join(timeout=max(0.0, deadline - time.monotonic()))
+    for _, proc in workers:
+        if proc.is_alive():
+            proc.terminate()
+            proc.join(timeout=30.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join()
 
 
 class DaskCluster:
@@ -496,6 +518,7 @@ class DaskCluster:
 
 
 def _lost(task: dict, message: str) -> dict:
+    """The row of a task that has no figures (yet): status failed, ``message`` says why."""
     return {"run_id": task["run_id"], "file": f"run-{task['run_id']}.h5", **task["values"],
             **({"seed": task["seed"]} if task["seed"] is not None else {}),
             "status": "failed", "message": message, "steps": 0, "sim_time": 0.0, "wall_s": 0.0, "particles": 0}
@@ -613,13 +636,12 @@ def write_table(path: Path, rows: list[dict], keys) -> None:
     front = ["run_id", "file", *keys, "status", "message", "steps", "sim_time", "wall_s", "particles"]
     rest = sorted({k for r in rows for k in r if not k.startswith("_")} - set(front), key=lambda k: (k.split(".")[0] in ("last", "min", "max"), k))
     cols = front + rest
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, suffix=".tmp", delete=False, newline="",
-                                     encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k, "") for k in cols})
-    os.replace(fh.name, path)
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=cols, extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: r.get(k, "") for k in cols})
+    _atomic_write(path, text.getvalue())
     write_hdf5_table(path.with_suffix(".h5"), rows, cols)
 
 

@@ -166,11 +166,12 @@ def _sweep_with_a_kill(tmp_path, pids, **executor):
     res = run_sweep(POISEUILLE, {"fluid.water.nu": ["1e-6", "1.5e-6", "2e-6", "2.5e-6"]},
                     sets=["run.end_time=0.25", "run.output_every=0.25", "run.output_times=[]"], out=out,
                     log=lambda _: None, **executor)
-    killer.join(5)
+    killer.join(60)
     assert len(done) == 2, "no worker was killed"
-    assert res.failed == 0 and len(res.rows) == 4 and all(r["status"] == "completed" for r in res.rows)
+    said = [(r["run_id"], r["status"], r["message"]) for r in res.rows]
+    assert res.failed == 0 and len(res.rows) == 4 and all(r["status"] == "completed" for r in res.rows), said
     for name, stamp in done[0].items():  # a result finished before the kill is kept, not run again
-        assert (out / name).stat().st_mtime_ns == stamp
+        assert (out / name).stat().st_mtime_ns == stamp, (name, done, said)
     return res
 
 
@@ -180,17 +181,22 @@ def test_local_pool_reruns_the_runs_a_killed_worker_lost(tmp_path):
     def pids():
         return [p.pid for p in multiprocessing.active_children() if p.is_alive()]
 
-    _sweep_with_a_kill(tmp_path, pids, workers=2)
+    pool = LocalPool(workers=2)
+    _sweep_with_a_kill(tmp_path, pids, executor=pool)
+    assert pool.started == 3  # the dead worker's run ran again on a new worker; the other worker went on
 
 
 def test_dask_local_cluster_runs_a_sweep_and_survives_a_killed_worker(tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                   silence_logs=40) as cluster, distributed.Client(cluster) as client:
-        def pids():
-            return sorted(client.run(os.getpid).values())
+        workers = sorted(client.run(os.getpid).values())  # asked now: while a worker runs numba code
+        # (which holds the GIL) its event loop may not answer for seconds
 
-        res = _sweep_with_a_kill(tmp_path, pids, scheduler=cluster.scheduler_address, timeout=10.0)
+        def pids():
+            return workers
+
+        _sweep_with_a_kill(tmp_path, pids, scheduler=cluster.scheduler_address, timeout=10.0)
         assert len(client.scheduler_info()["workers"]) >= 1
 
 
@@ -236,3 +242,43 @@ def test_a_done_run_gets_the_figures_of_the_metric_as_its_file_is_now(tmp_path):
     metric.write_text("def metrics(path):\n    return {'b': 2.0}\n")
     row = sweep()
     assert row["b"] == 2.0 and "a" not in row and row["message"] == "" and row["status"] == "completed"
+
+
+def test_ctrl_c_stops_the_sweep_its_runs_and_its_workers(tmp_path):
+    """Ctrl-C at a terminal (SIGINT to the process group): exit 130, the runs going stop at their next
+    step with their files closed, no worker left behind; the same command again runs them to the end."""
+    import subprocess
+    import sys
+
+    import quanta
+
+    out = tmp_path / "sw"
+    cmd = [sys.executable, "-m", "quanta.cli", "sweep", str(POISEUILLE), "--vary", "fluid.water.nu=1e-6,2e-6",
+           "-o", str(out), "--workers", "2", "--set", "run.end_time=1.0", "--set", "run.output_every=0.01"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    t_end = time.monotonic() + 120
+    while time.monotonic() < t_end and proc.poll() is None:  # both runs stepping
+        if sum("compiled loops ready" in h.read_text() for h in out.glob("run-*.h5.log")) == 2:
+            break
+        time.sleep(0.1)
+    time.sleep(0.5)
+    os.killpg(proc.pid, signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (stdout, stderr)
+    assert "Traceback" not in stderr, stderr
+    t_end = time.monotonic() + 30
+    while time.monotonic() < t_end:  # the workers are gone with it (once init has reaped them)
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError("a worker outlived the sweep")
+    files = list(out.glob("run-*.h5"))
+    assert len(files) == 2
+    for h5 in files:  # closed after their last step, not cut off
+        assert quanta.load(h5).events[-1].startswith("interrupted")
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert [row["status"] for row in read_table(out / "sweep.csv")] == ["completed"] * 2

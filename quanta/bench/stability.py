@@ -11,7 +11,6 @@ within ``tolerance`` times the error at the smallest factor).
 """
 from __future__ import annotations
 
-import importlib.util
 import math
 import tempfile
 from dataclasses import dataclass, field
@@ -34,12 +33,12 @@ class Trial:
 def load_compare(path):
     if path is None:
         return None
+    from ..scripts import import_script
+
     path = Path(path)
     if not path.exists():
         raise QuantaError(f"{path}: no such compare script")
-    spec = importlib.util.spec_from_file_location(f"stability_compare_{abs(hash(str(path)))}", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = import_script(path, f"--compare {path}")
     if not hasattr(module, "errors"):
         raise QuantaError(f"{path}: a compare script must define errors(run_file) -> dict of errors")
     return module
