@@ -347,3 +347,35 @@ def test_a_version_1_file_is_still_read(channel_run, tmp_path):
         for s in run.sets:
             for field in run.fields[s]:
                 assert np.array_equal(again.frame(i)[s][field], run.frame(i)[s][field])
+
+
+@pytest.mark.parametrize("torn", ["times", "starts", "rows"])
+def test_a_frame_torn_by_a_kill_is_left_out(channel_run, tmp_path, torn):
+    """kill -9 between two flushes may leave some of a frame's datasets on disk and not the others (HDF5
+    writes its metadata back in its own order): the reader, repair and the XDMF rebuild keep the frames
+    that every dataset holds. (The kill -9 test once failed on this: times had a frame the sets had not.)"""
+    import shutil
+
+    from quanta.io.hdf5 import repair
+    from quanta.io.xdmf import write_xdmf
+
+    _, out, _ = channel_run
+    whole = quanta.load(out)
+    k = len(whole.times)
+    cut = tmp_path / "torn.h5"
+    shutil.copy(out, cut)
+    with h5py.File(cut, "a") as f:
+        water = f["sets/water"]
+        if torn == "times":  # a frame's times, steps and kind there, none of its set data
+            for name in ("times", "steps", "frame_kind"):
+                f[name].resize((k + 1,))
+        elif torn == "starts":  # the last frame without one field's start
+            water["starts/v"].resize((k - 1,))
+        else:  # the last frame without one field's rows
+            water["x"].resize((int(water["starts/x"][k - 1]),) + water["x"].shape[1:])
+    want = k if torn == "times" else k - 1
+    run = quanta.load(cut)
+    assert len(run.times) == len(run.steps) == len(run.frame_kind) == want
+    assert np.array_equal(run.frame(-1)["water"]["x"], whole.frame(want - 1)["water"]["x"])
+    assert len(ET.parse(write_xdmf(cut)).getroot().findall(".//Time")) == want
+    assert repair(cut) == want and len(quanta.load(cut).times) == want

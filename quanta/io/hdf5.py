@@ -40,7 +40,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .layout import field_starts
+from .layout import complete_frames, field_starts
 from .xdmf import XdmfWriter, write_xdmf
 
 FORMAT = "quanta-run"
@@ -295,7 +295,7 @@ def repair(path) -> int:
         raise QuantaError(f"{path}: the run writing it is still going (process {pid} on this machine): repair it "
                           "after that run ends, or stop it first (Ctrl-C or kill: it closes the file itself)")
     with h5py.File(path, "r", swmr=True) as src:
-        k = src["times"].shape[0]
+        k = complete_frames(src, list(src["sets"].keys()))
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".h5.tmp")
         os.close(fd)
         with h5py.File(tmp, "w", libver=LIBVER) as dst:

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import QuantaError
 from .hdf5 import FORMAT
-from .layout import field_starts, set_fields
+from .layout import complete_frames, field_starts, set_fields
 
 
 class Run:
@@ -40,8 +40,9 @@ class Run:
         with f:
             if f.attrs.get("format") != FORMAT:
                 raise QuantaError(f"{self.path}: not a quanta run file (no format attribute {FORMAT!r})")
-            self.times = f["times"][:]
-            k = len(self.times)
+            self.sets = list(f["sets"].keys())
+            k = complete_frames(f, self.sets)
+            self.times = f["times"][:k]
             self.steps = f["steps"][:k]
             self.frame_kind = f["frame_kind"][:k]
             self.events = [e.decode("utf-8", "replace") for e in f["events"][:]]
@@ -51,7 +52,6 @@ class Run:
             self.scene_hash = str(f.attrs["scene_hash"])
             self.scene_source = str(f.attrs.get("scene_source", ""))
             self.quanta_version = str(f.attrs["quanta_version"])
-            self.sets = list(f["sets"].keys())
             self._offsets = {s: f[f"sets/{s}/offsets"][: k + 1] for s in self.sets}
             self.fields = {s: set_fields(f[f"sets/{s}"]) for s in self.sets}
             # where frame i's values of each field begin (a field equal to the frame before is not written again)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import h5py
 
-from .layout import field_starts, set_fields
+from .layout import complete_frames, field_starts, set_fields
 
 _HEAD = '<?xml version="1.0" ?>\n<Xdmf Version="2.0">\n <Domain>\n  <Grid Name="run" GridType="Collection" CollectionType="Temporal">\n'
 _FOOT = "  </Grid>\n </Domain>\n</Xdmf>\n"
@@ -116,7 +116,7 @@ def write_xdmf(h5path) -> Path:
     except OSError:
         f = h5py.File(h5path, "r", swmr=True)
     with f:
-        k = f["times"].shape[0]
+        k = complete_frames(f, list(f["sets"].keys()))
         layout = {name: {fld: (g[fld].shape[1:], g[fld].dtype) for fld in set_fields(g)} for name, g in f["sets"].items()}
         offsets = {name: g["offsets"][: k + 1] for name, g in f["sets"].items()}
         starts = {name: field_starts(g, k) for name, g in f["sets"].items()}
