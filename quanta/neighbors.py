@@ -147,10 +147,22 @@ def cell_pairs(x, cell_start, ncx, ncy, per_x, per_y, lx, ly, r2max):
     return res
 
 
+#: rows from which take_rows uses its parallel compiled loops. Below, numpy's take: it compiles nothing
+#: (the three dtype variants and the 2-D loop took 1.7 s of a coupled example's 20 s cold start) and is
+#: about as fast (83 us for 40 000 rows of a 1-D and a 2-D field, both ways, 2 threads), though in the
+#: 40 000-particle SPH benchmark the step's re-sort took 4.4-4.6 % of the step against 3.5-3.8 %; at
+#: 400 000 rows numpy took 2.5 ms against 1.3 ms
+PARALLEL_TAKE_ROWS = 40_000
+
+
 def take_rows(src, order, dst):
-    """dst[i] = src[order[i]] for 1-D or 2-D arrays (parallel).  Two loops with explicit indices: the
-    row-slice form ``dst[i] = src[order[i]]`` on 2-D arrays took 2.7 s to compile cold (0.3 s this way)."""
-    (_take_rows_2d if src.ndim == 2 else _take_rows_1d)(src, order, dst)
+    """dst[i] = src[order[i]] for 1-D or 2-D arrays (parallel for large arrays).  Two loops with explicit
+    indices: the row-slice form ``dst[i] = src[order[i]]`` on 2-D arrays took 2.7 s to compile cold (0.3 s
+    this way)."""
+    if order.shape[0] < PARALLEL_TAKE_ROWS:
+        np.take(src, order, axis=0, out=dst, mode="clip")  # "clip": no buffered copy; order is in range
+    else:
+        (_take_rows_2d if src.ndim == 2 else _take_rows_1d)(src, order, dst)
 
 
 @njit(cache=True, parallel=True)

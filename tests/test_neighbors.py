@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -49,3 +50,16 @@ def test_periodic_too_short_is_refused():
 
     with pytest.raises(ValueError, match="shorter than twice"):
         CellGrid([[0, 0.1], [0, 1]], 0.06, (True, False))
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_take_rows_is_a_gather_either_way(parallel, monkeypatch):
+    import quanta.neighbors as nb
+
+    monkeypatch.setattr(nb, "PARALLEL_TAKE_ROWS", 0 if parallel else 10**9)
+    rng = np.random.default_rng(3)
+    order = rng.permutation(50)[:40]
+    for src in (rng.random(50), rng.random((50, 2)), rng.integers(0, 9, 50).astype(np.int8)):
+        dst = np.empty((40,) + src.shape[1:], src.dtype)
+        nb.take_rows(src, order, dst)
+        assert np.array_equal(dst, src[order])

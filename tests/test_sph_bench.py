@@ -11,3 +11,11 @@ def test_throughput_prints_the_hand_fused_reference_beside_quanta():
     for part in ("density pass: quanta", "acceleration pass: quanta", "both passes: quanta"):
         assert part in text
     assert "memory per particle:" in text
+
+
+def test_start_up_measures_the_example_scenes_and_not_a_calibration_file():
+    from quanta.bench.startup import example_scenes
+
+    names = {f"{p.parent.name}/{p.name}" for p in example_scenes()}
+    assert "poiseuille/scene.toml" in names and "rock_fracture/brazilian.toml" in names
+    assert "rock_fracture/calibrate.toml" not in names

@@ -5,7 +5,9 @@ Each case is a fresh process (``python -m quanta.cli run SCENE --set run.end_tim
 then the last frame) with ``QUANTA_CACHE_DIR`` pointing at a new empty folder, so nothing a
 previous case compiled is reused.  Printed per scene: the compile time the run reports ("compiled
 loops ready in ... s": priming and the first step), and the whole process's wall time (imports,
-set-up, compile, one step, writing), cold and warm.
+set-up, compile, one step, writing), cold and warm.  A scene whose genesis makes a packing (the rock
+examples) compiles its loops inside the genesis, before that line, and spends most of its first start
+making the packing, which is then cached: the line says how long the packing took.
 """
 from __future__ import annotations
 
@@ -24,11 +26,20 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def example_scenes() -> list[Path]:
+    """The examples' scene files (a calibration file, with its ``[[test]]`` tables, is not a scene)."""
+    import tomllib
+
+    def is_scene(p: Path) -> bool:
+        try:
+            return "test" not in tomllib.loads(p.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return True  # let the run say what is wrong with it
+
     return sorted(p for p in (ROOT / "examples").glob("*/*.toml") if p.name != "pyproject.toml"
-                  and "third_party" not in p.parent.name)
+                  and "third_party" not in p.parent.name and is_scene(p))
 
 
-def _one(scene: Path, cache: str, out: Path, threads: int | None) -> tuple[float, float | None, str]:
+def _one(scene: Path, cache: str, out: Path, threads: int | None) -> tuple[float, float | None, str, str]:
     env = {**os.environ, "QUANTA_CACHE_DIR": cache}
     env.pop("NUMBA_CACHE_DIR", None)
     cmd = [sys.executable, "-m", "quanta.cli", "run", str(scene), "-o", str(out), "--force",
@@ -40,7 +51,10 @@ def _one(scene: Path, cache: str, out: Path, threads: int | None) -> tuple[float
     wall = time.perf_counter() - t0
     m = re.search(r"compiled loops ready in ([0-9.]+) s", proc.stdout + proc.stderr)
     status = "ok" if proc.returncode == 0 else f"exit {proc.returncode}: {(proc.stderr or proc.stdout).strip()[-200:]}"
-    return wall, float(m.group(1)) if m else None, status
+    # a packing made by the genesis (not compile: its loops compile inside it, before the "ready" line)
+    made = re.findall(r"packing made in ([0-9.]+) s", proc.stdout + proc.stderr)
+    note = f"packing made in {' + '.join(made)} s, then cached" if made else ""
+    return wall, float(m.group(1)) if m else None, status, note
 
 
 def _seconds(c: float | None) -> str:
@@ -65,9 +79,11 @@ def start_up(n: int | None = None, threads: int | None = None, steps: int | None
             warm = _one(scene, cache, out, threads)
             name = f"{scene.parent.name}/{scene.name}"
             line = f"{name:<34} {_seconds(cold[1]):>13} {cold[0]:7.1f}s {_seconds(warm[1]):>14} {warm[0]:7.1f}s"
-            for label, (_, _, status) in (("cold", cold), ("warm", warm)):
+            for label, (_, _, status, note) in (("cold", cold), ("warm", warm)):
                 if status != "ok":
                     line += f"  ({label} {status})"
+                elif note:
+                    line += f"  ({label}: {note})"
             if cold[1] is not None and cold[1] > worst[0]:
                 worst = (cold[1], name)
             yield line
