@@ -24,6 +24,7 @@ function's.
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import difflib
 import hashlib
@@ -32,6 +33,7 @@ import itertools
 import json
 import math
 import os
+import signal
 import tempfile
 import time
 from dataclasses import dataclass, field
@@ -411,6 +413,7 @@ class LocalPool:
             pending.pop(rid)
             on_done(row)
 
+        stopped_by = None
         try:
             while queue or busy:
                 while queue and (idle or len(busy) < self.workers):
@@ -438,19 +441,28 @@ class LocalPool:
                     pending.pop(rid)
                     idle.append((conn, proc))
                     on_done(row)
-        finally:  # done, Ctrl-C or an error: no new runs; those going stop at their next step
-            _stop_workers([(conn, proc) for conn, (proc, _) in busy.items()] + idle)
+        except KeyboardInterrupt as exc:  # Ctrl-C, or a signal stopped_by_signals turned into one
+            stopped_by = getattr(exc, "signum", signal.SIGINT)
+            raise
+        finally:  # done, stopped or an error: no new runs; those going stop at their next step
+            _stop_workers([proc for proc, _ in busy.values()], [conn for conn in busy] + [c for c, _ in idle],
+                          [proc for _, proc in idle], stopped_by)
 
 
-def _stop_workers(workers, grace: float = 5.0) -> None:
-    """End the worker processes: their pipes closed (an idle one exits), a run still going after ``grace``
-    s gets SIGTERM (it stops at its next step, file closed), and a process still there after that, SIGKILL."""
-    for conn, _ in workers:
+def _stop_workers(running, conns, idle, stopped_by=None, grace: float = 5.0) -> None:
+    """End the worker processes. Their pipes closed, an idle one exits. A run still going: stopped by
+    another signal than SIGINT (which a terminal's Ctrl-C sends to the workers too), the sweep passes on
+    SIGTERM at once; otherwise a run still going after ``grace`` s gets it. SIGTERM stops a run after its
+    step with its file closed; a process still there 30 s after that is killed."""
+    for conn in conns:
         conn.close()
+    if stopped_by not in (None, signal.SIGINT):
+        for proc in running:
+            proc.terminate()
     deadline = time.monotonic() + grace
-    for _, proc in workers:
+    for proc in running + idle:
         proc.join(timeout=max(0.0, deadline - time.monotonic()))
-    for _, proc in workers:
+    for proc in running + idle:
         if proc.is_alive():
             proc.terminate()
             proc.join(timeout=30.0)
@@ -613,6 +625,38 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
     write_table(result.table, result.rows, result.keys)
     result.wall = time.perf_counter() - t0
     return result
+
+
+class Stopped(KeyboardInterrupt):
+    """The sweep was stopped by ``signum`` (SIGINT, SIGTERM or SIGHUP)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextlib.contextmanager
+def stopped_by_signals():
+    """Within this block SIGINT, SIGTERM and SIGHUP raise :class:`Stopped` in the main thread, as Ctrl-C
+    does, even where the shell started us with SIGINT ignored (a background job): the pool then stops
+    its workers, whose runs end after their current step with their files closed, instead of the sweep
+    dying and leaving them running."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise Stopped(signum)
+
+    wanted = [signal.SIGINT, signal.SIGTERM] + ([signal.SIGHUP] if hasattr(signal, "SIGHUP") else [])
+    old = {sig: signal.signal(sig, handler) for sig in wanted}
+    try:
+        yield
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h)
 
 
 def _in_spawned_import() -> bool:

@@ -244,9 +244,12 @@ def test_a_done_run_gets_the_figures_of_the_metric_as_its_file_is_now(tmp_path):
     assert row["b"] == 2.0 and "a" not in row and row["message"] == "" and row["status"] == "completed"
 
 
-def test_ctrl_c_stops_the_sweep_its_runs_and_its_workers(tmp_path):
-    """Ctrl-C at a terminal (SIGINT to the process group): exit 130, the runs going stop at their next
-    step with their files closed, no worker left behind; the same command again runs them to the end."""
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
+def test_a_signal_stops_the_sweep_its_runs_and_its_workers(tmp_path, how):
+    """Ctrl-C at a terminal (SIGINT to the process group) or SIGTERM to the sweep alone (a batch
+    scheduler): exit 128 + the signal, the runs going stop at their next step with their files closed,
+    no worker left behind; the same command again runs them to the end. CI may start us with SIGINT
+    ignored (a background job): the sweep installs its own handlers."""
     import subprocess
     import sys
 
@@ -262,9 +265,13 @@ def test_ctrl_c_stops_the_sweep_its_runs_and_its_workers(tmp_path):
             break
         time.sleep(0.1)
     time.sleep(0.5)
-    os.killpg(proc.pid, signal.SIGINT)
+    sig = signal.SIGINT if how == "ctrl-c" else signal.SIGTERM
+    if how == "ctrl-c":
+        os.killpg(proc.pid, sig)
+    else:
+        proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=120)
-    assert proc.returncode == 130, (stdout, stderr)
+    assert proc.returncode == 128 + sig, (stdout, stderr)
     assert "Traceback" not in stderr, stderr
     t_end = time.monotonic() + 30
     while time.monotonic() < t_end:  # the workers are gone with it (once init has reaped them)
@@ -279,6 +286,7 @@ def test_ctrl_c_stops_the_sweep_its_runs_and_its_workers(tmp_path):
     assert len(files) == 2
     for h5 in files:  # closed after their last step, not cut off
         assert quanta.load(h5).events[-1].startswith("interrupted")
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stdout + r.stderr
-    assert [row["status"] for row in read_table(out / "sweep.csv")] == ["completed"] * 2
+    if how == "ctrl-c":
+        r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert [row["status"] for row in read_table(out / "sweep.csv")] == ["completed"] * 2
