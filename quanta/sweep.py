@@ -327,16 +327,20 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def done_row(out: Path, run_id: str) -> dict | None:
-    """The row of a run finished before (its JSON and its run file there, the run file readable), else None."""
-    js, h5 = Path(out) / f"run-{run_id}.json", Path(out) / f"run-{run_id}.h5"
-    if not js.exists():
-        return None
+def _read_row(out: Path, run_id: str) -> dict | None:
+    """The row a worker wrote for ``run_id`` (whatever its status), or None."""
     try:
-        row = json.loads(js.read_text(encoding="utf-8"))
+        row = json.loads((Path(out) / f"run-{run_id}.json").read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
-    if row.get("run_id") != run_id or row.get("status") not in DONE:
+    return row if isinstance(row, dict) and row.get("run_id") == run_id else None
+
+
+def done_row(out: Path, run_id: str) -> dict | None:
+    """The row of a run finished before (its JSON and its run file there, the run file readable), else None."""
+    h5 = Path(out) / f"run-{run_id}.h5"
+    row = _read_row(out, run_id)
+    if row is None or row.get("status") not in DONE:
         return None
     if row["status"] != "refused":
         try:
@@ -621,8 +625,13 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
     finally:
         if hasattr(executor, "close"):
             executor.close()
-    result.rows = [rows[r] for r in dict.fromkeys(order) if r in rows]
-    write_table(result.table, result.rows, result.keys)
+        for t in tasks:  # stopped: the rows the workers wrote before they stopped (interrupted runs) too
+            if t["run_id"] not in rows:
+                row = _read_row(out, t["run_id"])
+                if row is not None:
+                    rows[t["run_id"]] = row
+        result.rows = [rows[r] for r in dict.fromkeys(order) if r in rows]
+        write_table(result.table, result.rows, result.keys)
     result.wall = time.perf_counter() - t0
     return result
 
