@@ -57,6 +57,25 @@ def refusal(n: float, what: str, value: float, exponent: float = 0.5, alternativ
     return f"more particles than can be counted ({what} of {value:g} m is far too small for the region)"
 
 
+class Budget:
+    """The particles of a scene's parts counted so far: each part may fit alone and the parts not together
+    (two fills each at 60 % of the memory)."""
+
+    def __init__(self):
+        self.parts: list[tuple[str, float]] = []
+
+    def add(self, key: str, n: float) -> str | None:
+        """Count part ``key`` of ``n`` particles; a message (and nothing counted) if the parts counted so far
+        and this one would not fit together, else None."""
+        parts = self.parts + [(key, float(n))]
+        big = too_many(sum(v for _, v in parts))
+        if big is None:
+            self.parts = parts
+            return None
+        listed = ", ".join(f"{k} {v:.3g}" for k, v in parts)
+        return f"this and the parts before it together ({listed}) are {big}; coarser spacings fit"
+
+
 #: bytes per cell of a neighbour grid (the cell starts, int64, and a count per cell while sorting)
 BYTES_PER_CELL = 16
 

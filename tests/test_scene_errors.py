@@ -176,3 +176,21 @@ def test_a_bpm_packing_beyond_memory_is_refused_with_the_estimate():
     root = Path(__file__).resolve().parents[1]
     with pytest.raises(SceneError, match=r"solid\[0\]\.genesis.*an estimated .* of memory.*a radius of at least"):
         load_scene(root / "examples/cantilever/scene.toml", overrides=["solid.beam.genesis.radius=1e-8"])
+
+
+def test_parts_that_fit_alone_but_not_together_are_refused(monkeypatch):
+    """Two fills that each fit in memory and not both: refused on the second, naming the parts and their
+    sum (each was checked alone before, and the run failed in numpy or swapped)."""
+    from pathlib import Path
+
+    import quanta.memory as memory
+
+    scene = Path(__file__).resolve().parents[1] / "examples/lock_exchange/scene.toml"
+    each = 0.38 * 0.16 / 2.5e-3 ** 2  # particles of each of its two fills
+    monkeypatch.setattr(memory, "physical_memory", lambda: int(1.5 * each * memory.BYTES_PER_PARTICLE))
+    with pytest.raises(SceneError) as err:
+        load_scene(scene)
+    text = str(err.value)
+    assert "fluid[1].fill.spacing" in text and "fluid[0].fill.spacing" not in text
+    assert "this and the parts before it together (fluid[0] 9.73e+03, fluid[1] 9.73e+03) are about 1.95e+04" in text
+    load_scene(scene, overrides=["fluid.heavy.fill.spacing=5e-3", "fluid.light.fill.spacing=5e-3"])  # coarser fits

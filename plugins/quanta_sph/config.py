@@ -16,7 +16,7 @@ from pydantic import Field, field_validator, model_validator
 from quanta.component import Params
 from quanta.errors import MISSING, Problem
 from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
-from quanta.memory import grid_too_large, refusal
+from quanta.memory import Budget, grid_too_large, refusal
 from quanta.scene.schema import Box, Name, Pair, check_box
 from quanta.scene.validate import check_expressions, list_of_tables, validate_model, validate_slot, validate_slots
 
@@ -304,11 +304,13 @@ def validate_sph(sub: dict, core, registry, file: str):
     dx = fluids[0].fill.spacing
     tol = 1e-9 * max(bx1 - bx0, by1 - by0)
     fluid_x = []
+    budget = Budget()  # fills, walls and zones together
     for i, f in enumerate(fluids):
         fill = f.fill
         area = ((fill.rectangle[0][1] - fill.rectangle[0][0]) * (fill.rectangle[1][1] - fill.rectangle[1][0])
                 if fill.rectangle is not None else math.pi * fill.circle.radius ** 2)
-        big = refusal(area / fill.spacing / fill.spacing, "a spacing", fill.spacing)
+        n = area / fill.spacing / fill.spacing
+        big = refusal(n, "a spacing", fill.spacing) or budget.add(f"fluid[{i}]", n)
         if big:
             problems.append(Problem(file, f"fluid[{i}].fill.spacing", fill.spacing, big))
             fluid_x.append(None)
@@ -359,7 +361,8 @@ def validate_sph(sub: dict, core, registry, file: str):
         else:
             (ix0, ix1), (iy0, iy1) = w.box.inner
             n = w.layers * (2 * (ix1 - ix0 + iy1 - iy0) / sp + 4 * w.layers)
-        big = refusal(n, "a wall spacing", sp, exponent=1.0, alternative=", or a smaller [domain].box along the wall,")
+        big = (refusal(n, "a wall spacing", sp, exponent=1.0, alternative=", or a smaller [domain].box along the wall,")
+               or budget.add(f"wall[{i}]", n))
         if big:
             problems.append(Problem(file, f"wall[{i}]", w.name, big))
             continue
@@ -407,7 +410,7 @@ def validate_sph(sub: dict, core, registry, file: str):
                                             f"{int(close.sum())} of its {len(d)} particles lie on particles of wall "
                                             f"{wa.name!r} (closer than half a spacing): the wall would count twice "
                                             "there; remove one of the two or trim them where they meet"))
-    zones, p = _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file)
+    zones, p = _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file, budget)
     problems += p
     fluid_zone = [np.zeros(len(xs), np.int32) for xs in fluid_x]
     for zg in zones:  # the zones' own lattices join their fluid, marked with the zone
@@ -560,7 +563,7 @@ def _model_tables(sub, key, config, role, registry, file):
     return out, problems
 
 
-def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
+def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file, budget):
     """The open boundaries' geometry, checked against the box, the fluids, the walls and each other."""
     from .zones import ZoneGeometry
 
@@ -619,7 +622,8 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file):
                                     f"must be a whole number of spacings dx = {dx:g} m (it is {kk:.4f})"
                                     + (", and the whole box side along a periodic axis" if per[ta] else "")))
             continue
-        big = refusal((length / dx) * kk, "a spacing", dx, alternative=", or a shorter span (or box side),")
+        big = (refusal((length / dx) * kk, "a spacing", dx, alternative=", or a shorter span (or box side),")
+               or budget.add(key, (length / dx) * kk))
         if big:
             problems.append(Problem(file, f"{key}.span", list(span), big))
             continue
