@@ -4,6 +4,23 @@ from __future__ import annotations
 
 import numpy as np
 
+#: members of a set group that are not fields
+NOT_FIELDS = ("offsets", "starts")
+
+
+def set_fields(g) -> list[str]:
+    """The field datasets of set group ``g`` (``/sets/<name>``)."""
+    return [name for name in g.keys() if name not in NOT_FIELDS]
+
+
+def field_starts(g, k: int) -> dict[str, np.ndarray]:
+    """Field -> (k,) first row of each of the first ``k`` frames in set group ``g``."""
+    if "starts" in g:
+        return {name: g["starts"][name][:k] for name in set_fields(g)}
+    off = g["offsets"][:k]
+    return {name: off for name in set_fields(g)}
+
+
 def complete_frames(f, sets) -> int:
     """The frames that every per-frame dataset of run file ``f`` holds. The writer extends ``times`` last,
     but a kill between two flushes may leave on disk any of a frame's datasets extended and others not
@@ -23,20 +40,3 @@ def _rows_there(g, i: int) -> bool:
     """Whether every field of set group ``g`` holds frame ``i``'s rows."""
     n = int(g["offsets"][i + 1] - g["offsets"][i])
     return all(int(a[i]) + n <= g[name].shape[0] for name, a in field_starts(g, i + 1).items())
-
-
-#: members of a set group that are not fields
-NOT_FIELDS = ("offsets", "starts")
-
-
-def set_fields(g) -> list[str]:
-    """The field datasets of set group ``g`` (``/sets/<name>``)."""
-    return [name for name in g.keys() if name not in NOT_FIELDS]
-
-
-def field_starts(g, k: int) -> dict[str, np.ndarray]:
-    """Field -> (k,) first row of each of the first ``k`` frames in set group ``g``."""
-    if "starts" in g:
-        return {name: g["starts"][name][:k] for name in set_fields(g)}
-    off = g["offsets"][:k]
-    return {name: off for name in set_fields(g)}
