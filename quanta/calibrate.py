@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import QuantaError
+from .sweep import RUN_COLUMNS, _atomic_write, _settable, flat_keys, run_sweep
 
 #: forward-difference step of the Jacobian, in the logarithm of a parameter (a 10 % change)
 STEP = 0.1
@@ -228,8 +229,6 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
     import numpy as np
     from scipy.optimize import least_squares
 
-    from .sweep import run_sweep
-
     t0 = time.perf_counter()
     out = Path(out)
     free = [p for p in cal.parameters if not p.held]
@@ -254,7 +253,6 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
         return {p.name: value(p.name) for p in cal.parameters}
 
     from .scene import load_scene
-    from .sweep import _settable, flat_keys
 
     has = {}  # test -> the parameter keys its scene has (a platen's stiffness means nothing to a jaw test)
     for test in cal.tests:
@@ -376,7 +374,8 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
     return result
 
 
-_RESERVED = ("run_id", "file", "status", "message", "steps", "sim_time", "wall_s", "particles", "seed", "peaked")
+#: columns of a sweep's rows that are not a metric's figures (``peaked``: the rock metric's flag)
+_RESERVED = (*RUN_COLUMNS, "seed", "peaked")
 
 
 def _log_ratio(value: float, target: float) -> float:
@@ -401,7 +400,7 @@ def write_report(out: Path, cal: Calibration, res: CalibrationResult) -> None:
                 "errors": e.errors}
 
     out.mkdir(parents=True, exist_ok=True)
-    (out / "calibration.json").write_text(json.dumps({
+    _atomic_write(out / "calibration.json", json.dumps({
         "file": str(cal.file), "targets": cal.targets, "seeds": cal.seeds, "tolerance": cal.tolerance,
         "reached": res.reached, "finished": res.finished, "runs": res.runs, "reused": res.reused, "wall_s": res.wall,
         "best": ev(res.best) if res.best else None, "evaluations": [ev(e) for e in res.evaluations]}, indent=1))

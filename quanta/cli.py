@@ -197,21 +197,17 @@ def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, 
     a hash of its scene, and gather each run's figures (status, steps, wall time, /history's last / min / max,
     --metric's) into OUTPUT/sweep.csv.  Runs done before (same scene and overrides, file complete) are not
     run again: a killed sweep resumes."""
-    from .sweep import parse_case, parse_vary, plot_sweep, run_sweep, stopped_by_signals
+    from .sweep import parse_case, parse_vary, plot_sweep, run_sweep
 
     varied = parse_vary(vary)
     listed = [parse_case(c) for c in cases]
     if not varied and not listed and not seeds:
         raise QuantaError("nothing to sweep: give --vary KEY=V1,V2,..., --case KEY=V;KEY=V or --seeds N")
     out = out or Path(scene).stem + "_sweep"
-    try:
-        with stopped_by_signals():
-            res = run_sweep(scene, varied, listed, seeds, seed_key, list(overrides), out, metric, workers, threads,
-                            scheduler, timeout, retries, log=click.echo)
-    except KeyboardInterrupt as exc:
-        click.echo(f"interrupted: the runs finished so far are kept in {out} (and in {Path(out) / 'sweep.csv'}); "
-                   "the same command goes on with the others", err=True)
-        sys.exit(_interrupt_status(exc))
+    with _stoppable(f"interrupted: the runs finished so far are kept in {out} (and in {Path(out) / 'sweep.csv'}); "
+                    "the same command goes on with the others"):
+        res = run_sweep(scene, varied, listed, seeds, seed_key, list(overrides), out, metric, workers, threads,
+                        scheduler, timeout, retries, log=click.echo)
     click.echo(f"{len(res.rows)} run(s): {res.ran} ran, {res.skipped} done before, {res.not_completed} not completed; "
                f"{res.wall:.1f} s; table: {res.table}")
     if plot_y:
@@ -223,11 +219,20 @@ def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, 
         sys.exit(1)
 
 
-def _interrupt_status(exc: KeyboardInterrupt) -> int:
-    """128 + the signal that stopped a sweep (130 for Ctrl-C), as for ``quanta run``."""
+@contextlib.contextmanager
+def _stoppable(said: str):
+    """SIGINT, SIGTERM and SIGHUP stop the block's sweeps (their workers' runs stop after their step):
+    ``said`` on stderr, and exit 128 + the signal (130 for Ctrl-C), as ``quanta run`` does."""
     import signal
 
-    return 128 + int(getattr(exc, "signum", signal.SIGINT))
+    from .sweep import stopped_by_signals
+
+    try:
+        with stopped_by_signals():
+            yield
+    except KeyboardInterrupt as exc:
+        click.echo(said, err=True)
+        sys.exit(128 + int(getattr(exc, "signum", signal.SIGINT)))
 
 
 @main.command()
@@ -261,15 +266,8 @@ def calibrate(calibration, targets, seeds, out, workers, threads, scheduler, tim
             raise QuantaError(f"--target {t!r}: expected FIGURE=NUMBER, e.g. --target sigma_c=200e6")
     cal = load_calibration(calibration, goal, seeds)
     out = out or Path(calibration).stem + "_runs"
-    from .sweep import stopped_by_signals
-
-    try:
-        with stopped_by_signals():
-            res = _calibrate(cal, out, workers, threads, scheduler, timeout, max_evaluations, log=click.echo)
-    except KeyboardInterrupt as exc:
-        click.echo(f"interrupted: the runs finished so far are kept in {out}; the same command reuses them",
-                   err=True)
-        sys.exit(_interrupt_status(exc))
+    with _stoppable(f"interrupted: the runs finished so far are kept in {out}; the same command reuses them"):
+        res = _calibrate(cal, out, workers, threads, scheduler, timeout, max_evaluations, log=click.echo)
     best = res.best
     click.echo("")
     click.echo(("reached" if res.reached else "NOT reached") + f": every figure within {cal.tolerance:.0%} of its "

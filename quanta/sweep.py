@@ -13,11 +13,10 @@ time, particles; for every ``/history`` column its last, smallest and largest va
 optional metric function ``metrics(run_file) -> {name: value}`` returns (``--metric
 FILE.py[:FUNCTION]``, e.g. an example's compare script).
 
-Executors: a local process pool (``concurrent.futures``, spawned processes, one numba thread
-per run unless told otherwise) or a Dask cluster (``dask.distributed``) by its scheduler's
-address. A worker process that dies (killed, out of memory) loses only runs in progress (on the local
-pool all of its workers' runs in progress: the pool replaces every worker; on Dask only its own):
-finished runs are on disk, and the lost ones are run again.
+Executors: local worker processes (spawned, one pipe each, one numba thread per run unless told
+otherwise: :class:`LocalPool`) or a Dask cluster (``dask.distributed``) by its scheduler's address.
+A worker process that dies (killed, out of memory) loses only its own run in progress: finished runs
+are on disk, and the lost one is run again.
 
 The core knows no physics here either: keys, values and figures are the scene's and the metric
 function's.
@@ -156,22 +155,22 @@ def prepare(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), re
     base = load_scene(scene, overrides=list(sets), registry=registry)  # the scene itself must be right first
     known = flat_keys(base.raw)
     problems = []
-    case_keys = [s.partition("=")[0].strip() for c in cases for s in c]
-    for key in list(vary) + case_keys:
-        if key not in known and not _settable(base.raw, key):
-            close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
-            problems.append(f"--vary/--case {key}: the scene {scene} has no such key" +
-                            (f"; did you mean {close[0]}?" if close else "; see `quanta plan` for its tables"))
+
+    def unknown(keys, option: str, otherwise: str = "") -> None:
+        for key in keys:
+            if key not in known and not _settable(base.raw, key):
+                close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
+                problems.append(f"{option} {key}: the scene {scene} has no such key" +
+                                (f"; did you mean {close[0]}?" if close else otherwise))
+
+    unknown(list(vary) + [s.partition("=")[0].strip() for c in cases for s in c], "--vary/--case",
+            "; see `quanta plan` for its tables")
     if seeds:
         keys_for_seed = list(seed_key) or seed_keys(base.raw)
         if not keys_for_seed:
             problems.append(f"--seeds {seeds}: the scene {scene} has no key named seed; name the key(s) to vary "
                             "with --seed-key (e.g. --seed-key solid.rock.genesis.seed)")
-        for key in seed_key:
-            if key not in known and not _settable(base.raw, key):
-                close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
-                problems.append(f"--seed-key {key}: the scene {scene} has no such key" +
-                                (f"; did you mean {close[0]}?" if close else ""))
+        unknown(seed_key, "--seed-key")
     else:
         keys_for_seed = []
     if problems:
@@ -608,13 +607,16 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
         f"{executor.describe()}")
     total = len(tasks)
 
+    def table_rows() -> list[dict]:
+        return [rows[r] for r in dict.fromkeys(order) if r in rows]
+
     def on_done(row):
         rows[row["run_id"]] = row
         if not (out / f"run-{row['run_id']}.json").exists():  # the worker's file system is not this one's
             write_row(out, row)
         result.ran += 1
         result.failed += row["status"] != "completed"
-        write_table(result.table, [rows[r] for r in dict.fromkeys(order) if r in rows], result.keys)
+        write_table(result.table, table_rows(), result.keys)
         what = row["status"] + (f" ({row['message'][:120]})" if row.get("message") else "")
         log(f"[{result.ran}/{total}] {row['file']} {_label_row(row, result.keys)}: {what}, "
             f"{row.get('steps', 0)} steps in {row.get('wall_s', 0.0):.1f} s")
@@ -630,7 +632,7 @@ def run_sweep(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), 
                 row = _read_row(out, t["run_id"])
                 if row is not None:
                     rows[t["run_id"]] = row
-        result.rows = [rows[r] for r in dict.fromkeys(order) if r in rows]
+        result.rows = table_rows()
         write_table(result.table, result.rows, result.keys)
     result.wall = time.perf_counter() - t0
     return result
@@ -686,7 +688,7 @@ def _label_row(row: dict, keys) -> str:
 
 def write_table(path: Path, rows: list[dict], keys) -> None:
     """The sweep table as CSV: run columns, the varied keys, then every figure (metrics, then history)."""
-    front = ["run_id", "file", *keys, "status", "message", "steps", "sim_time", "wall_s", "particles"]
+    front = [*RUN_COLUMNS[:2], *keys, *RUN_COLUMNS[2:]]
     rest = sorted({k for r in rows for k in r if not k.startswith("_")} - set(front), key=lambda k: (k.split(".")[0] in ("last", "min", "max"), k))
     cols = front + rest
     text = io.StringIO(newline="")

@@ -295,10 +295,18 @@ class BPMRuntime(Phase):
     def load(self) -> float:
         """The load on the solids: the magnitudes of the platens' forces and of the fixed or moving groups'
         reactions, summed (N)."""
-        asm = self.asm
-        total = sum(float(np.hypot(*asm.fwall[k].sum(axis=0))) for k in range(len(self.cfg.platens)))
-        return total + sum(float(np.hypot(*asm.F[sel].sum(axis=0))) for _, _, sel in self.groups
-                           if asm.motion[sel[0]] != K.FREE)
+        total = sum(float(np.hypot(*f)) for f in self._platen_forces())
+        return total + sum(float(np.hypot(*f)) for _, _, sel, f in self._group_forces()
+                           if self.asm.motion[sel[0]] != K.FREE)
+
+    def _platen_forces(self) -> list[np.ndarray]:
+        """The force on each platen (N): minus the sum of its forces on the discs."""
+        return [-self.asm.fwall[k].sum(axis=0) for k in range(len(self.cfg.platens))]
+
+    def _group_forces(self):
+        """(solid, group, its discs, the net force on them (N)) of each group; for fixed or prescribed discs
+        that is the support's reaction with the sign reversed."""
+        return [(solid, group, sel, self.asm.F[sel].sum(axis=0)) for solid, group, sel in self.groups]
 
     def check(self, step: int, time: float) -> None:
         asm = self.asm
@@ -427,12 +435,11 @@ class BPMRuntime(Phase):
         of each solid, the unbalanced ratio."""
         asm = self.asm
         out = {}
-        for k, p in enumerate(self.cfg.platens):
-            f = -asm.fwall[k].sum(axis=0)
+        for k, (p, f) in enumerate(zip(self.cfg.platens, self._platen_forces())):
             out.update({f"{p.name}.x": asm.wp[k, 0], f"{p.name}.y": asm.wp[k, 1],
                         f"{p.name}.fx": f[0], f"{p.name}.fy": f[1]})
-        for solid, group, sel in self.groups:  # fixed or prescribed discs: minus the support's reaction
-            f, c = asm.F[sel].sum(axis=0), asm.x[sel].mean(axis=0)
+        for solid, group, sel, f in self._group_forces():  # fixed or prescribed discs: minus the support's reaction
+            c = asm.x[sel].mean(axis=0)
             out.update({f"{solid}.{group}.x": c[0], f"{solid}.{group}.y": c[1],
                         f"{solid}.{group}.fx": f[0], f"{solid}.{group}.fy": f[1]})
         b = asm.bonds
