@@ -47,8 +47,10 @@ SCENES = {
 }
 
 
-def _child(scene, out, overrides, kill=None, resume=False):
+def _child(scene, out, overrides, kill=None, resume=False, cache=None):
     env = {**os.environ, "NUMBA_NUM_THREADS": "1"}  # the same threads in every process (reductions' order)
+    if cache is not None:  # compiled loops and packings of its own: an empty folder compiles everything cold
+        env.update(QUANTA_CACHE_DIR=str(cache), NUMBA_CACHE_DIR=str(cache / "numba"))
     arg = json.dumps({"scene": str(scene), "out": str(out), "overrides": overrides, "kill": kill, "resume": resume})
     return subprocess.run([sys.executable, "-c", _CHILD, arg], env=env, capture_output=True, text=True, timeout=600)
 
@@ -69,12 +71,10 @@ def _same_run(a, b):
 def _kill_and_resume(name, tmp_path, n_kills):
     scene, ov = SCENES[name]
     ref = tmp_path / "ref.h5"
-    # every process below loads the compiled loops from numba's cache: a process that compiles them itself
-    # can differ from one that loads them at round-off (measured: 1e-11 in the first delta-SPH density rate
-    # of the lock exchange; docs/design.md), which made this test fail when its reference compiled cold
-    r = _child(scene, tmp_path / "warm-up.h5", ov + ["run.end_time=1e-9"])
-    assert r.returncode == 0, r.stderr
-    r = _child(scene, ref, ov)
+    # the two-fluid reference compiles every loop cold, in an empty cache of its own, while the killed and resumed
+    # processes load theirs from the suite's cache (or compile them, whichever comes first): with fast-math the two
+    # differed at round-off (1e-11 in the first delta-SPH density rate of the lock exchange; docs/reproducibility.md)
+    r = _child(scene, ref, ov, cache=tmp_path / "cold-cache" if name == "two_fluid" else None)
     assert r.returncode == 0, r.stderr
     steps = int(quanta.load(ref).steps[-1])
     ov = ov + [f"run.checkpoint_every_steps={max(1, steps // 25)}"]

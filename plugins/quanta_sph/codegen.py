@@ -26,10 +26,12 @@ from quanta.neighbors import neighbour_cell as _neighbour_cell
 def _inline(f):
     """A component's @njit scalar function, inlined at numba's IR level into each loop that calls it:
     numba does not inline a call into a function compiled apart (measured: the kernel and density-rate
-    calls cost 17 % of the density pass against the same code written inline; docs/design.md)."""
+    calls cost 17 % of the density pass against the same code written inline; docs/design.md).
+    Its own ``fastmath`` is dropped: the loops are compiled without fast-math, so that their results do not
+    depend on the CPU's vector width or on what was inlined where (docs/reproducibility.md)."""
     if not hasattr(f, "py_func"):  # not a numba dispatcher (e.g. a cfunc): called as it is
         return f
-    opts = {{k: v for k, v in f.targetoptions.items() if k in ("fastmath", "error_model", "boundscheck")}}
+    opts = {{k: v for k, v in f.targetoptions.items() if k in ("error_model", "boundscheck")}}
     return njit(inline="always", **opts)(f.py_func)
 
 
@@ -38,14 +40,14 @@ neighbour_cell = _inline(_neighbour_cell)
 '''
 
 EOS_AND_LIMITS = '''
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def wall_seen_by(m_w, rho_w, p_w, e_w, prm_a):
     """A wall particle as a particle of another fluid a sees it (continuity and pressure terms alike):
     its density from a's EOS at the wall pressure, its volume m_w / rho_w kept; returns (mass, density)."""
     rho = eos_density(p_w, e_w, prm_a)
     return m_w * rho / rho_w, rho
 
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def pressure(rho, e, mat, eos_prm, p, cs):
     for i in prange(rho.shape[0]):
         p[i] = eos_pressure(rho[i], {EI}, eos_prm[mat[i]])
@@ -93,7 +95,7 @@ NEIGHBOURS = '''\
 {CUT}'''
 
 WALL_EXTRAPOLATE = '''
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
                      eos_prm, bf_prm, vt, aw):
     """Wall particles of extrapolating models take pressure, density and velocity from their
@@ -136,7 +138,7 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
 '''
 
 DENSITY_RATE = '''
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
                   evolves, bf_prm, diff_prm, drho):
     """d(rho_a)/dt of fluid particles and evolving wall particles, from the velocities of the
@@ -182,7 +184,7 @@ DIFF = '''\
 '''
 
 DENSITY_SUM = '''
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def {NAME}(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, m, kind, in_sums, out):
     """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included){SHEPARD_DOC}.
     Wall particles keep their density."""
@@ -223,7 +225,7 @@ def density_sum_source(shepard: bool, skip: bool) -> str:
 
 
 RATES_HEAD = '''
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
           mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
     for c in prange(ncx * ncy):
@@ -355,7 +357,7 @@ CARRIED_ENERGY = '''\
                             des -= 0.5 * fp * ((vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry)
 {CARRIED_ENERGY_V}'''
 CARRIED_REACTION = '''
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm,
                      mu_mat, visc_prm, e, vt, kc, fr):
     """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
@@ -398,7 +400,7 @@ def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
 '''
 
 ZONE_GATHER = '''
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def zone_gather(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, lo, inv_cell, x, v, rho, e, m, kind, mat, zone,
                 rows, xg, out):
     """Open-boundary zones: Shepard-normalised fluid values at the points xg[k] mirrored from zone particle

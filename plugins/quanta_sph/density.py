@@ -13,7 +13,7 @@ from pydantic import Field
 from quanta.component import Component, Params
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def continuity_rate(m_b, rho_a, rho_b, vr, F):
     return m_b * vr * F
 
@@ -37,7 +37,7 @@ class Continuity(Component):
     rate = staticmethod(continuity_rate)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def multiphase_continuity_rate(m_b, rho_a, rho_b, vr, F):
     return rho_a * m_b / rho_b * vr * F
 
@@ -101,7 +101,7 @@ class DensityScaledH(Component):
 # ---- density diffusion (delta-SPH) -----------------------------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def delta_sph_term(rho_a, rho_b, drho_hydro, F, vol_b, h, c, prm):
     return -2.0 * prm[0] * h * c * (rho_b - rho_a - prm[1] * drho_hydro) * F * vol_b
 

@@ -28,7 +28,7 @@ class EnergyEquation(Component):
     summary = "energy equation de/dt = 1/2 sum m_b (p_a/rho_a^2 + p_b/rho_b^2 + Pi_ab) v_ab . grad W"
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def monaghan1992_heat(m_b, rho_a, rho_b, e_a, e_b, p_a, p_b, c_a, c_b, divv_a, divv_b, r2, F, h, prm):
     qa = prm[0] * h * c_a + prm[1] * h * h * (abs(divv_a) - divv_a)
     qb = prm[0] * h * c_b + prm[1] * h * h * (abs(divv_b) - divv_b)
@@ -58,7 +58,7 @@ class Monaghan1992Heat(Component):
         return np.array([p.g1, p.g2, p.eta**2])
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def price2008_heat(m_b, rho_a, rho_b, e_a, e_b, p_a, p_b, c_a, c_b, divv_a, divv_b, r2, F, h, prm):
     rho_ab = 0.5 * (rho_a + rho_b)
     vsig = math.sqrt(abs(p_a - p_b) / rho_ab)

@@ -44,17 +44,17 @@ class EOS(Component):
 # prm = [rho0, c0, gamma, B, p_b],  B = rho0 c0^2 / gamma
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def tait_pressure(rho, e, prm):
     return prm[3] * ((rho / prm[0]) ** prm[2] - 1.0) + prm[4]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def tait_sound_speed(rho, e, prm):
     return prm[1] * (rho / prm[0]) ** (0.5 * (prm[2] - 1.0))
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def tait_density(p, e, prm):
     return prm[0] * ((p - prm[4]) / prm[3] + 1.0) ** (1.0 / prm[2])
 
@@ -89,17 +89,17 @@ class Tait(EOS):
 # prm = [rho0, c0, p_b]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def linear_pressure(rho, e, prm):
     return prm[1] * prm[1] * (rho - prm[0]) + prm[2]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def linear_sound_speed(rho, e, prm):
     return prm[1]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def linear_density(p, e, prm):
     return prm[0] + (p - prm[2]) / (prm[1] * prm[1])
 
@@ -135,17 +135,17 @@ class Linear(EOS):
 # prm = [rho0, c0, gamma, e0]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def ideal_pressure(rho, e, prm):
     return (prm[2] - 1.0) * rho * e
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def ideal_sound_speed(rho, e, prm):
     return math.sqrt(prm[2] * (prm[2] - 1.0) * max(e, 0.0))
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def ideal_density(p, e, prm):
     return p / ((prm[2] - 1.0) * e)
 

@@ -14,7 +14,7 @@ from quanta.component import Component, Params
 from quanta.scene.schema import Pair
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def uniform_accel(x, y, prm):
     return prm[0], prm[1]
 

@@ -18,7 +18,7 @@ from numba import njit, prange
 _S2 = 10.0 / (7.0 * math.pi)
 
 
-@njit(inline="always", fastmath=True)
+@njit(inline="always")
 def _wrap(i, n, length):
     """A periodic cell index one cell past either end, and the shift of its particles' positions."""
     if i < 0:
@@ -28,7 +28,7 @@ def _wrap(i, n, length):
     return i, 0.0
 
 
-@njit(inline="always", fastmath=True)
+@njit(inline="always")
 def _cubic_F(q, s4):
     """The cubic spline's W'/r inside its support (q = r / h < 2), s4 = 10 / (7 pi h^4)."""
     if q < 1.0:
@@ -37,7 +37,7 @@ def _cubic_F(q, s4):
     return -s4 * 0.75 * t * t / q
 
 
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def density_rate(cell_start, ncx, ncy, lx, ly, rc2, h, x, v, m, drho):
     """d(rho_a)/dt = sum_b m_b v_ab . x_ab F_ab (cubic spline F = W'/r)."""
     s4 = _S2 / (h * h * h * h)
@@ -66,7 +66,7 @@ def density_rate(cell_start, ncx, ncy, lx, ly, rc2, h, x, v, m, drho):
             drho[ia] = s
 
 
-@njit(parallel=True, fastmath=True, cache=True)
+@njit(parallel=True, cache=True)
 def accelerations(cell_start, ncx, ncy, lx, ly, rc2, h, eta2, mu, x, v, rho, p, m, acc):
     """a_a = sum_b [-m_b (p_a / rho_a^2 + p_b / rho_b^2) F_ab x_ab + 2 mu m_b r^2 F_ab / (rho_a rho_b (r^2 + eta^2 h^2)) v_ab]:
     the symmetric pressure gradient and Morris's laminar viscosity (one fluid: mu_a = mu_b = mu)."""

@@ -36,7 +36,7 @@ class Kernel(Component):
 _S2 = 10.0 / (7.0 * math.pi)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def cubic_W(r, h):
     q = r / h
     s = _S2 / (h * h)
@@ -48,7 +48,7 @@ def cubic_W(r, h):
     return 0.0
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def cubic_F(r, h):
     q = r / h
     s = _S2 / (h * h * h * h)
@@ -86,7 +86,7 @@ class CubicSpline(Kernel):
 _G_NORM = 1.0 / (math.pi * (1.0 - math.exp(-9.0)))
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def gaussian_W(r, h):
     q = r / h
     if q < 3.0:
@@ -94,7 +94,7 @@ def gaussian_W(r, h):
     return 0.0
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def gaussian_F(r, h):
     q = r / h
     if q < 3.0:
@@ -126,7 +126,7 @@ class Gaussian(Kernel):
 _Q2 = 7.0 / (478.0 * math.pi)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def quintic_W(r, h):
     q = r / h
     if q >= 3.0:
@@ -142,7 +142,7 @@ def quintic_W(r, h):
     return _Q2 / (h * h) * w
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def quintic_F(r, h):
     q = r / h
     if q >= 3.0:
@@ -187,7 +187,7 @@ class Quintic(Kernel):
 _WC2 = 7.0 / (4.0 * math.pi)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def wendland_c2_W(r, h):
     q = r / h
     if q < 2.0:
@@ -196,7 +196,7 @@ def wendland_c2_W(r, h):
     return 0.0
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def wendland_c2_F(r, h):
     q = r / h
     if q < 2.0:

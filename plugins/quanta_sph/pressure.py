@@ -17,17 +17,17 @@ from numba import njit
 from quanta.component import Component
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def symmetric_term(m_a, m_b, rho_a, rho_b, p_a, p_b):
     return -m_b * (p_a / (rho_a * rho_a) + p_b / (rho_b * rho_b))
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def colagrossi_landrini_term(m_a, m_b, rho_a, rho_b, p_a, p_b):
     return -m_b * (p_a + p_b) / (rho_a * rho_b)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def hu_adams_term(m_a, m_b, rho_a, rho_b, p_a, p_b):
     va = m_a / rho_a
     vb = m_b / rho_b

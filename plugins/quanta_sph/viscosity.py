@@ -18,7 +18,7 @@ from pydantic import Field
 from quanta.component import Component, Params
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def laminar_accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm):
     fac = m_b * (mu_a + mu_b) * r2 * F / (rho_a * rho_b * (r2 + prm[0] * h * h))
     return fac * vx, fac * vy
@@ -41,7 +41,7 @@ class Laminar(Component):
         return np.array([self.params.eta**2])
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def artificial_accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm):
     vr = vx * rx + vy * ry
     if vr >= 0.0:
@@ -79,7 +79,7 @@ class Artificial(Component):
 # ---- XSPH velocity correction (Monaghan 1992) -----------------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def xsph_term(m_b, rho_a, rho_b, w, prm):
     """Weight of (v_b - v_a) in dv_a = eps sum_b m_b / rho_ab (v_b - v_a) W_ab."""
     return prm[0] * m_b * w / (0.5 * (rho_a + rho_b))
@@ -107,14 +107,14 @@ class XSPH(Component):
 # ---- particle shifting (Sun et al. 2017 style, with the tensile-instability term) ------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def shift_weight(m_b, rho_b, w, prm):
     """V_b (1 + R (W_ab / W(dx))^n): the weight of grad W_ab in the concentration gradient."""
     q = w * prm[3]
     return m_b / rho_b * (1.0 + prm[1] * q ** prm[2])
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def shift_step(gx, gy, h, prm):
     """dr = -coefficient h^2 grad C, capped at max_shift h."""
     dx = -prm[0] * h * h * gx

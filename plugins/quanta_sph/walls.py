@@ -43,7 +43,7 @@ class WallModel(Component):
 # ---- Morris, Fox & Zhu (1997): fictitious no-slip velocity --------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def morris_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
     d_a = rx * nx + ry * ny - d_b  # distance of a from the wall surface
     beta = prm[0]
@@ -75,14 +75,14 @@ class MorrisWall(WallModel):
 # ---- Monaghan (1994): repulsive boundary particles ---------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def repulsive_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
     if prm[4] > 0.5:  # no slip: the wall's own velocity
         return vxb, vyb
     return vxa, vya  # no viscous interaction
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def repulsive_force(rx, ry, r, h, prm):
     r0 = prm[1]
     if r >= r0:
@@ -120,7 +120,7 @@ class RepulsiveWall(WallModel):
 # ---- free slip ---------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def free_slip_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
     """The wall shows the fluid particle its own tangential velocity and the wall's normal one:
     no shear stress, no flow through the wall."""
@@ -148,7 +148,7 @@ class FreeSlipWall(WallModel):
 # ---- Adami, Hu & Adams (2012): generalised wall boundary condition ----------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def adami_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
     return vxb, vyb  # the extrapolated no-slip velocity 2 v_w - <v_f>
 
