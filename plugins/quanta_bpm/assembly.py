@@ -9,6 +9,7 @@ the damping so that the stored velocity is the on-time one.
 from __future__ import annotations
 
 import functools
+import math
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,9 @@ class Bonds:
         self.c["d0"] = d0
         self.c["ai"] = ri + 0.5 * gap       # arms to the contact point, a_i + a_j = D0
         self.c["aj"] = rj + 0.5 * gap
-        self.c["phi0"] = np.arctan2(d[:, 1], d[:, 0]) if nb else np.zeros(0)
+        # math.atan2 (the C library's), not np.arctan2: numpy's runs its own SIMD code on AVX-512 CPUs, a few ulp
+        # off the C library's, and the rock tests' fracture changes with one ulp in phi0 (docs/reproducibility.md)
+        self.c["phi0"] = np.fromiter(map(math.atan2, d[:, 1], d[:, 0]), np.float64, count=nb)
         self.c["th0i"] = th[self.i].copy()
         self.c["th0j"] = th[self.j].copy()
         self.R = np.asarray(consts["R"], np.float64)
