@@ -517,7 +517,10 @@ class DaskCluster:
             by_key[fut.key] = t
             futures.append(fut)
         try:
-            for fut in as_completed(futures):
+            # on this client's own loop: as_completed takes the default client's otherwise, the loop of another
+            # client in the process (a notebook's, the tests' LocalCluster client) if there is one, and then failed
+            # now and then with "<asyncio.locks.Event ...> is bound to a different event loop"
+            for fut in as_completed(futures, loop=self.client.loop):
                 task = by_key[fut.key]
                 try:
                     row = fut.result()
