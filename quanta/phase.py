@@ -183,8 +183,10 @@ class Phase(abc.ABC):
         Returns (steps taken, last step)."""
         raise NotImplementedError(f"phase {self.name!r} cannot sub-cycle")
 
-    def check(self, step: int, time: float) -> None:
-        """Raise :class:`quanta.errors.SimulationError` (naming step, time, set, particle, quantity) on blow-up."""
+    def check(self, step: int, time: float) -> list[str] | None:
+        """Raise :class:`quanta.errors.SimulationError` (naming step, time, set, particle, quantity) on blow-up.
+        May return messages of what it handled instead (e.g. a splash particle's density reset), written as
+        events of the run."""
 
     def finished(self) -> str | None:
         """A message once the phase is done (e.g. a static problem at rest), else None."""
@@ -193,6 +195,14 @@ class Phase(abc.ABC):
     def notes(self) -> list[str]:
         """What the set-up did that a user should know (genesis, bonds installed, particles removed)."""
         return []
+
+    def perturb_positions(self, scale: float, rng: np.random.Generator) -> int:
+        """Move each free particle, before the run, by a displacement drawn uniformly from the square of half-side
+        ``scale`` x its size (the smoothing length of a fluid particle, the radius of a disc): ``[run].perturb_positions``,
+        which shows whether a result hinges on round-off (docs/reproducibility.md). Walls, boundary particles and held
+        or prescribed particles stay. Returns how many particles moved. A phase that cannot do it raises
+        NotImplementedError (the scene is refused)."""
+        raise NotImplementedError(f"the {self.name!r} phase cannot perturb its particles' positions")
 
     def components_used(self) -> list[tuple[str, str]]:
         """(role, name) of every component this phase runs, for provenance."""

@@ -25,6 +25,7 @@ message once done: a static problem at rest) and ``history()`` (named scalars re
 from __future__ import annotations
 
 import math
+import os
 import signal
 import sys
 import threading
@@ -40,6 +41,10 @@ from .errors import Problem, SceneError, SimulationError
 from .plan import Plan
 from .scene import Scene
 from .triggers import AnyOf, AtTimes, EverySteps, EveryTime
+
+#: where [run].perturb_positions is 0, this environment variable (a number) perturbs every run instead: the test
+#: suite run with it set shows which tests hinge on round-off (docs/reproducibility.md)
+PERTURB_ENV = "QUANTA_PERTURB_POSITIONS"
 
 
 @dataclass
@@ -82,9 +87,10 @@ class Simulation:
         for name, config in scene.phases.items():
             phase_cls = reg.get("phase", name)
             self.phases.append(phase_cls.build(scene, config))
+        perturbed = self._perturb()
         coupling_stages, self.couplings, coupling_skipped, coupling_notes = build_couplings(scene, self.phases)
         #: what the set-up did that a user should know (printed by ``quanta run``, recorded in the run file)
-        self.notes = [note for ph in self.phases for note in ph.notes()] + coupling_notes
+        self.notes = [note for ph in self.phases for note in ph.notes()] + coupling_notes + perturbed
         self._coupling = [s.run for s in coupling_stages]
         self.plan = Plan.merge(self.phases, coupling_stages, coupling_skipped)
         self.leaders = [ph for ph in self.phases if not ph.subcycles]
@@ -103,6 +109,26 @@ class Simulation:
         self._good_stamp = (0, 0.0)
         self._good_at = 0
         self._derived = self._history_expressions()
+
+    def _perturb(self) -> list[str]:
+        """``[run].perturb_positions``: every phase's free particles moved by a random fraction of their size
+        (one generator, seeded by ``[run].perturb_seed``, drawn phase by phase). Returns the set-up note."""
+        run = self.scene.core.run
+        scale, by = run.perturb_positions, "[run].perturb_positions"
+        if not scale > 0 and os.environ.get(PERTURB_ENV):  # a test aid: the whole suite run perturbed
+            scale, by = float(os.environ[PERTURB_ENV]), f"${PERTURB_ENV}"
+        if not scale > 0:
+            return []
+        rng = np.random.default_rng(run.perturb_seed)
+        moved = 0
+        for ph in self.phases:
+            try:
+                moved += ph.perturb_positions(scale, rng)
+            except NotImplementedError as exc:
+                raise SceneError([Problem(self.scene.source, "run.perturb_positions", scale,
+                                          f"{exc}; 0 (off) is accepted for this scene")]) from None
+        return [f"initial positions of {moved} particles perturbed by up to {scale:g} of their size "
+                f"(seed {run.perturb_seed}, {by})"]
 
     def _history_expressions(self) -> dict:
         """``[run].history_expressions``, each checked against the history's own columns (and those before it)."""
@@ -389,7 +415,8 @@ class Simulation:
         bar = _Progress(end, enabled=progress, log=log, start=resume["sim"]["time"] if resume else 0.0)
 
         def event(message):
-            writer.event(message)
+            if writer:
+                writer.event(message)
             bar.log(message)
 
         if writer:
@@ -432,7 +459,8 @@ class Simulation:
                     bar.log(f"threads: {n} of {governor.most} (other processes used {others:.1f} of "
                             f"{governor.ncpu} CPUs over the last {governor.every:g} s)")
                 for ph in self.phases:
-                    ph.check(self.step, self.time)
+                    for note in ph.check(self.step, self.time) or ():
+                        event(note)
                 if self.step - self._good_at >= SNAPSHOT_EVERY or (self._batch and self.step > self._good_at):
                     self._save_good()
                 done = [m for m in (ph.finished() for ph in self.phases) if m]

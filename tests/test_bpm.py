@@ -216,19 +216,30 @@ from conftest import load_example  # noqa: E402
 rock = load_example("rock_fracture")
 
 
-def test_rock_uniaxial_compression_small_specimen(tmp_path):
-    """An 8 mm x 16 mm specimen of the example's rock: linear, then a peak and softening, bonds broken."""
+@pytest.mark.parametrize("perturb", [0.0, 1e-12], ids=["as-is", "perturbed"])
+def test_rock_uniaxial_compression_small_specimen(tmp_path, perturb):
+    """An 8 mm x 16 mm specimen of the example's rock: linear, then a peak and failure, bonds broken.
+
+    Judged on what round-off does not move: the path to failure is chaotic (one ulp in the bonds' initial angles
+    changed 3 broken bonds into 8 at t = 1.1 ms, and the stress left then from 0.34 into 0.003 of the peak). Over
+    13 runs (as is, and initial positions perturbed by 1e-12 of a radius, seeds 0-11; the "perturbed" case here is
+    seed 0): E 29.08-29.10 GPa, peak 34.72-34.73 MPa at strain 0.0012187, and at t = 1.3 ms, where every run has
+    failed, the stress 0.0003-0.0036 of the peak and 8 bonds broken in each (at 1.1 ms, 3 of the 13 were still
+    failing). The bounds below leave a margin of at least 25 times that scatter."""
     ov = ["solid.rock.genesis.box=[[0.0, 0.008], [0.0, 0.016]]", "platen.top.point=[0.0, 0.016]",
-          "domain.box=[[-0.01, 0.018], [-0.01, 0.026]]", "run.end_time=0.0011", "run.output_every=0.0011"]
+          "domain.box=[[-0.01, 0.018], [-0.01, 0.026]]", "run.end_time=0.0013", "run.output_every=0.0013",
+          f"run.perturb_positions={perturb!r}"]
     sim = Simulation(load_scene(ROOT / "examples/rock_fracture/scene.toml", overrides=ov))
     assert sim.phases[0].cfg.platens[1].seat
+    assert any("perturbed by up to 1e-12" in n for n in sim.notes) == (perturb > 0)
     sim.run(output=tmp_path / "ucs.h5", progress=False)
     eps, sig, peak, eps_peak, E, n_t, n_s = rock.uniaxial(tmp_path / "ucs.h5", width=0.008)
     # the example's 31.7 mm x 63.4 mm specimens give 62-64 GPa; this one (216 discs, porosity 0.19
     # from the vessel walls, 3.5 bonds per disc) is softer
     assert 0.3 * 62e9 < E < 1.5 * 62e9, E
     assert 0.5 * E * eps_peak < peak < 1.05 * E * eps_peak  # no more than linear up to the peak
-    assert sig[-1] < 0.8 * peak and n_t + n_s >= 5  # it failed: softening past the peak, bonds broken
+    assert 30e6 < peak < 40e6, peak
+    assert sig[-1] < 0.1 * peak and n_t + n_s >= 5, (sig[-1] / peak, n_t, n_s)  # failed: the load gone, bonds broken
     elastic = (np.arange(len(sig)) <= np.argmax(sig)) & (sig < 0.5 * peak)
     fit = np.polyfit(eps[elastic], sig[elastic], 1)
     assert np.max(np.abs(np.polyval(fit, eps[elastic]) - sig[elastic])) < 0.05 * peak  # linear before the peak

@@ -15,7 +15,8 @@ from quanta_sph.config import SPHLimits, SPHTimeStep
 
 def test_defaults_are_the_old_core_defaults():
     assert SPHTimeStep().model_dump() == {"cfl": 0.25, "viscous": 0.125, "force": 0.25}
-    assert SPHLimits().model_dump() == {"min_density_ratio": 0.5, "max_density_ratio": 2.0, "max_mach": 1.0}
+    assert SPHLimits().model_dump() == {"min_density_ratio": 0.5, "max_density_ratio": 2.0, "max_mach": 1.0,
+                                        "splash_fill": 0.5}
     assert set(TimeStepConfig.model_fields) == {"fixed", "max"}
 
 
@@ -122,3 +123,72 @@ def test_stability_scales_the_phase_factors():
     scene = load_scene("examples/shock_tube/scene.toml")
     assert step_factors(scene) == {"sph.time_step.cfl": 0.25, "sph.time_step.viscous": 0.125,
                                    "sph.time_step.force": 0.25}
+
+
+SPLASH = """
+[run]
+end_time = 0.01
+progress = false
+[domain]
+box = [[0.0, 1.0], [0.0, 1.0]]
+[sph]
+kernel = { name = "cubic_spline" }
+density = { name = "continuity" }
+eos = { name = "tait", c0 = 20.0 }
+[[fluid]]
+name = "water"
+rho0 = 1000.0
+fill = { rectangle = [[0.2, 0.5], [0.2, 0.5]], spacing = 0.02 }
+"""
+
+
+def test_a_splash_particle_below_the_density_limit_is_reset_and_the_liquid_is_checked(write_scene):
+    """A particle out of the liquid (its kernel less than splash_fill full) whose density falls below
+    min_density_ratio is a droplet: reset to rho0, an event; inside the liquid the same density stops the run
+    and the message says what was checked."""
+    from quanta.errors import SimulationError
+
+    sim = Simulation(load_scene(write_scene(SPLASH)))
+    ph = sim.phase("sph")
+    st = ph.store
+    centre = int((((st["x"] - 0.35) ** 2).sum(axis=1)).argmin())
+    corner = int((st["x"].sum(axis=1)).argmin())
+    lone = int((st["x"].sum(axis=1)).argmax())
+    st["x"][lone] = [0.9, 0.9]  # thrown off the block
+    assert ph.kernel_fill(centre) == pytest.approx(1.0, abs=0.02)  # a full kernel inside the block
+    assert ph.kernel_fill(corner) == pytest.approx(0.581, abs=0.001)  # the block's corner particle
+    assert ph.kernel_fill(lone) == pytest.approx(10 / (7 * 3.141592653589793 * 1.3 ** 2))  # W(0) dx^2 alone
+    assert ph.check(0, 0.0) == []
+    st["rho"][lone] = 450.0
+    events = ph.check(7, 0.001)
+    assert len(events) == 1 and "splash particle: set 'water'" in events[0] and "reset to rho0 = 1000" in events[0]
+    assert "at step 7" in events[0] and "0.27 full" in events[0], events[0]
+    assert st["rho"][lone] == 1000.0 and st["p"][lone] == pytest.approx(0.0, abs=1e-9)
+    st["rho"][centre] = 450.0
+    with pytest.raises(SimulationError, match=r"below \[sph\].limits.min_density_ratio = 0.5, in the liquid "
+                                              r"\(its kernel 1.00 full, at least \[sph\].limits.splash_fill = 0.5\)"):
+        ph.check(8, 0.002)
+    st["rho"][centre] = 1000.0
+    st["rho"][lone] = 450.0
+    ph.limits_cfg = ph.limits_cfg.model_copy(update={"splash_fill": 0.0})  # 0: every particle is checked
+    with pytest.raises(SimulationError, match="its kernel 0.27 full"):
+        ph.check(9, 0.003)
+
+
+def test_splash_events_are_written_to_the_run_file(write_scene, tmp_path):
+    import quanta
+    from quanta.triggers import EverySteps
+
+    sim = Simulation(load_scene(write_scene(SPLASH)))
+    st = sim.phase("sph").store
+
+    def throw(sim):  # at step 3, a particle alone far from the block, its density low
+        if sim.step == 3:
+            lone = int((st["x"].sum(axis=1)).argmax())
+            st["x"][lone] = [0.9, 0.9]
+            st["rho"][lone] = 400.0
+
+    res = sim.run(tmp_path / "splash.h5", progress=False, observers=[(EverySteps(1), throw)])
+    assert res.status == "completed"
+    events = quanta.load(tmp_path / "splash.h5").events
+    assert sum("splash particle" in e for e in events) == 1, events

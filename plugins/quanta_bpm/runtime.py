@@ -178,6 +178,12 @@ class BPMRuntime(Phase):
         st.sets = [SetInfo(s.name, k, "solid", SOLID_FIELDS) for k, s in enumerate(self.cfg.solids)]
         return st
 
+    def perturb_positions(self, scale, rng):
+        asm = self.asm
+        free = np.nonzero(asm.motion == K.FREE)[0]
+        asm.x[free] += rng.uniform(-1.0, 1.0, (free.size, 2)) * (scale * asm.r[free])[:, None]
+        return int(free.size)
+
     # -- the cycle ---------------------------------------------------------------------
     def _record_breaks(self):
         b = self.asm.bonds

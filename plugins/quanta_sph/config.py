@@ -139,7 +139,15 @@ class SPHLimits(Params):
     """``[sph].limits``: what counts as a blown-up SPH solution (checked after every step,
     and on the initial state)."""
 
-    min_density_ratio: float = Field(0.5, gt=0, description="rho / rho0 below this stops the run (-)")
+    min_density_ratio: float = Field(0.5, gt=0, description="rho / rho0 below this stops the run, for a particle in the "
+                                     "liquid (its kernel at least splash_fill full); a splash particle's density is reset "
+                                     "to rho0 instead (-)")
+    splash_fill: float = Field(0.5, ge=0, lt=1, description="a fluid particle whose kernel is less full than this (the "
+                               "sum of m_b / rho0_b W_ab over every particle b within its support, itself included: 1 inside "
+                               "the liquid, 0.67-0.79 at a flat free surface, 0.45-0.62 at a square corner, 0.14-0.27 "
+                               "alone, for the cubic spline and Wendland C2 at h = 1.3-2 dx) is a splash particle, out of the liquid: "
+                               "when its density falls below min_density_ratio it is reset to its fluid's rho0 (a droplet "
+                               "at rest pressure; an event says so) and the run goes on; 0: every particle is checked (-)")
     max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run (-)")
     max_mach: float = Field(1.0, gt=0, description="|v| / c0 above this stops the run (weakly compressible flow) (-)")
     # min_density_ratio < max_density_ratio is checked in validate_sph, so that the problem names
@@ -172,7 +180,7 @@ class SPHTable(Params):
     time_step: SPHTimeStep = Field(default_factory=SPHTimeStep,
                                    description="safety factors of the adaptive step, {cfl, viscous, force}")
     limits: SPHLimits = Field(default_factory=SPHLimits,
-                              description="blow-up limits, {min_density_ratio, max_density_ratio, max_mach}")
+                              description="blow-up limits, {min_density_ratio, max_density_ratio, max_mach, splash_fill}")
 
 
 SLOTS = ("kernel", "density", "density_diffusion", "eos", "pressure_gradient", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")

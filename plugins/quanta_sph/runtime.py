@@ -512,6 +512,13 @@ class SPHRuntime(Phase):
     #: under pressure rearranges at h = 1.3 and 1.6 dx, stays at rest at 2 dx)
     LATTICE_H_MIN = {"wendland_c2": 2.0}
 
+    def perturb_positions(self, scale, rng):
+        st = self.store
+        fluid = np.nonzero(st["kind"] == 0)[0]
+        h = st["h"][fluid] if self.smoothing is not None else np.full(fluid.size, self.h)
+        st["x"][fluid] += rng.uniform(-1.0, 1.0, (fluid.size, 2)) * (scale * h)[:, None]
+        return int(fluid.size)
+
     def notes(self) -> list[str]:
         """The schemes filled in by default, and warnings on component combinations measured to fail
         (docs/recipes.md)."""
@@ -640,16 +647,43 @@ class SPHRuntime(Phase):
             dt = min(dt, ts.max)
         return dt
 
-    def check(self, step: int, time: float) -> None:
+    def check(self, step: int, time: float) -> list[str]:
         st = self.store
         lim = self.limits_cfg
-        code, i = I.health(st["x"], st["v"], st["rho"], st["kind"], self.evolves, st["mat"], self.rho0, self.c0,
-                           self.lo, self.hi, self.per[0], self.per[1], lim.min_density_ratio,
-                           lim.max_density_ratio, lim.max_mach)
-        if code != I.OK:
-            raise SimulationError(self._blow_up_message(code, i, step, time))
+        events = []
+        while True:
+            code, i = I.health(st["x"], st["v"], st["rho"], st["kind"], self.evolves, st["mat"], self.rho0, self.c0,
+                               self.lo, self.hi, self.per[0], self.per[1], lim.min_density_ratio,
+                               lim.max_density_ratio, lim.max_mach)
+            if code == I.OK:
+                return events
+            fill = self.kernel_fill(i) if code == I.RHO_LOW and st["kind"][i] == 0 else math.inf
+            if fill >= lim.splash_fill:
+                raise SimulationError(self._blow_up_message(code, i, step, time, fill))
+            rho0 = float(self.rho0[st["mat"][i]])
+            events.append(f"splash particle: set {st.sets[int(st['set'][i])].name!r}, particle id {int(st['id'][i])} "
+                          f"at step {step}, t = {time:.6g} s, its kernel {fill:.2f} full (below [sph].limits.splash_fill "
+                          f"= {lim.splash_fill:g}): density {float(st['rho'][i]):.6g} kg/m^3, below "
+                          f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g} x rho0, reset to rho0 = {rho0:g}")
+            st["rho"][i] = rho0
+            self._pressure()  # the frame written after this check shows the reset particle's pressure
 
-    def _blow_up_message(self, code, i, step, time) -> str:
+    def kernel_fill(self, i: int) -> float:
+        """How full particle ``i``'s kernel is: sum of m_b / rho0_b W(r_ab, h) over every particle b (walls included,
+        itself too) within its support, nearest periodic images: 1 inside the liquid, 0.67-0.79 at a flat free
+        surface, 0.45-0.62 at a square corner, W(0) dx^2 (0.14-0.27) alone (cubic spline, Wendland C2, h = 1.3-2 dx)."""
+        st = self.store
+        d = st["x"] - st["x"][i]
+        for axis in range(2):
+            if self.per[axis]:
+                d[:, axis] -= self.length[axis] * np.round(d[:, axis] / self.length[axis])
+        r = np.hypot(d[:, 0], d[:, 1])
+        h = float(st["h"][i]) if self.smoothing is not None else self.h
+        near = np.nonzero(r < self.kernel.support * h)[0]
+        volume = st["m"][near] / self.rho0[st["mat"][near]]
+        return float(np.sum(volume * self.kernel.W_ref(r[near], h)))
+
+    def _blow_up_message(self, code, i, step, time, fill=math.inf) -> str:
         st = self.store
         set_name = st.sets[int(st["set"][i])].name
         pid = int(st["id"][i])
@@ -663,7 +697,8 @@ class SPHRuntime(Phase):
             I.NONFINITE_V: f"velocity v = ({v[0]:.4g}, {v[1]:.4g}) m/s is not finite",
             I.NONFINITE_RHO: f"density rho = {rho} is not finite",
             I.RHO_LOW: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, below "
-                       f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g}",
+                       f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g}, in the liquid (its kernel "
+                       f"{fill:.2f} full, at least [sph].limits.splash_fill = {lim.splash_fill:g})",
             I.RHO_HIGH: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, above "
                         f"[sph].limits.max_density_ratio = {lim.max_density_ratio:g}",
             I.TOO_FAST: f"speed |v| = {math.hypot(*v):.4g} m/s exceeds [sph].limits.max_mach = {lim.max_mach:g} "

@@ -57,6 +57,11 @@ class RunConfig(Params):
         "auto", description='"auto": a phase whose stable step is more than 2 times smaller than the others\' '
         'sub-cycles inside their step (coupling forces held); "off": every phase takes the smallest step')
     progress: bool = Field(True, description="show a progress bar")
+    perturb_positions: float = Field(0.0, ge=0, le=1e-3, description="move each free particle at the start by a random "
+                                     "displacement of up to this fraction of its size (fluid: smoothing length, disc: "
+                                     "radius) in x and y; 1e-12 shows whether a result hinges on round-off, as a "
+                                     "machine with another CPU may give it (docs/reproducibility.md); 0: off")
+    perturb_seed: int = Field(0, ge=0, description="seed of the draw of perturb_positions")
     checkpoint_every: float | None = Field(None, gt=0, description="write a checkpoint (the whole state, for "
                                            "quanta run --resume) at the first step past each multiple of this much "
                                            "simulated time (s); steps are not cut for it")
