@@ -408,8 +408,10 @@ def stability(scene, factors, sweep, variants, compare, tolerance, overrides):
 def repair(run_file):
     """Make a run file killed mid-run (kill -9) openable by ParaView: copies it into a clean file."""
     from .io import repair as _repair
+    from .io.hdf5 import refuse_live
     from .io.reader import Run
 
+    refuse_live(run_file)  # first, before anything reads the datasets a live writer is appending to
     Run(run_file)  # not an HDF5 file, or not a run file: a QuantaError that says which
     k = _repair(run_file)
     click.echo(f"{run_file}: {k} complete frames kept; XDMF sidecar rewritten")

@@ -231,7 +231,7 @@ def test_rock_uniaxial_compression_small_specimen(tmp_path, perturb):
           f"run.perturb_positions={perturb!r}"]
     sim = Simulation(load_scene(ROOT / "examples/rock_fracture/scene.toml", overrides=ov))
     assert sim.phases[0].cfg.platens[1].seat
-    assert any("perturbed by up to 1e-12" in n for n in sim.notes) == (perturb > 0)
+    assert any("perturbed by up to 1e-12" in n and "[run].perturb_positions" in n for n in sim.notes) == (perturb > 0)
     sim.run(output=tmp_path / "ucs.h5", progress=False)
     eps, sig, peak, eps_peak, E, n_t, n_s = rock.uniaxial(tmp_path / "ucs.h5", width=0.008)
     # the example's 31.7 mm x 63.4 mm specimens give 62-64 GPa; this one (216 discs, porosity 0.19

@@ -268,8 +268,11 @@ def writer_alive(path) -> int | None:
             return None  # opens without SWMR: no writer has it open
     except OSError:
         pass
-    with h5py.File(path, "r", swmr=True) as f:
-        pid, host = int(f.attrs.get("writer_pid", 0)), str(f.attrs.get("writer_host", ""))
+    try:
+        with h5py.File(path, "r", swmr=True) as f:
+            pid, host = int(f.attrs.get("writer_pid", 0)), str(f.attrs.get("writer_host", ""))
+    except OSError:  # not an HDF5 file at all: the caller's reader says so
+        return None
     if pid <= 0 or host != socket.gethostname() or pid == os.getpid():
         return None
     try:
@@ -281,6 +284,17 @@ def writer_alive(path) -> int | None:
     return pid
 
 
+def refuse_live(path) -> None:
+    """Raise :class:`~quanta.errors.QuantaError` if the run writing ``path`` is still going (read from the file's
+    attributes only, which the writer sets before it starts appending)."""
+    pid = writer_alive(path)
+    if pid is not None:
+        from ..errors import QuantaError
+
+        raise QuantaError(f"{path}: the run writing it is still going (process {pid} on this machine): repair it "
+                          "after that run ends, or stop it first (Ctrl-C or kill: it closes the file itself)")
+
+
 def repair(path) -> int:
     """Copy a run file left marked open-for-write (by ``kill -9``) into a clean file, in place.
 
@@ -288,12 +302,7 @@ def repair(path) -> int:
     A file whose writer is still running is refused (its later frames would be lost).
     """
     path = Path(path)
-    pid = writer_alive(path)
-    if pid is not None:
-        from ..errors import QuantaError
-
-        raise QuantaError(f"{path}: the run writing it is still going (process {pid} on this machine): repair it "
-                          "after that run ends, or stop it first (Ctrl-C or kill: it closes the file itself)")
+    refuse_live(path)
     with h5py.File(path, "r", swmr=True) as src:
         k = complete_frames(src, list(src["sets"].keys()))
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".h5.tmp")
