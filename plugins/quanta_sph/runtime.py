@@ -681,7 +681,8 @@ class SPHRuntime(Phase):
         h = float(st["h"][i]) if self.smoothing is not None else self.h
         near = np.nonzero(r < self.kernel.support * h)[0]
         volume = st["m"][near] / self.rho0[st["mat"][near]]
-        return float(np.sum(volume * self.kernel.W_ref(r[near], h)))
+        W = self.kernel.W  # the loops' own kernel function (a rare call: a few dozen neighbours)
+        return float(sum(v * W(float(rb), h) for v, rb in zip(volume, r[near])))
 
     def _blow_up_message(self, code, i, step, time, fill=math.inf) -> str:
         st = self.store
