@@ -42,8 +42,9 @@ from .plan import Plan
 from .scene import Scene
 from .triggers import AnyOf, AtTimes, EverySteps, EveryTime
 
-#: where [run].perturb_positions is 0, this environment variable (a number) perturbs every run instead: the test
-#: suite run with it set shows which tests hinge on round-off (docs/reproducibility.md)
+#: where [run].perturb_positions is 0, this environment variable (a number) perturbs every run instead, seeded by
+#: QUANTA_PERTURB_POSITIONS_SEED (default [run].perturb_seed): the test suite run with it set shows which tests hinge
+#: on round-off (docs/reproducibility.md)
 PERTURB_ENV = "QUANTA_PERTURB_POSITIONS"
 
 
@@ -114,12 +115,13 @@ class Simulation:
         """``[run].perturb_positions``: every phase's free particles moved by a random fraction of their size
         (one generator, seeded by ``[run].perturb_seed``, drawn phase by phase). Returns the set-up note."""
         run = self.scene.core.run
-        scale, by = run.perturb_positions, "[run].perturb_positions"
+        scale, seed, by = run.perturb_positions, run.perturb_seed, "[run].perturb_positions"
         if not scale > 0 and os.environ.get(PERTURB_ENV):  # a test aid: the whole suite run perturbed
             scale, by = float(os.environ[PERTURB_ENV]), f"${PERTURB_ENV}"
+            seed = int(os.environ.get(PERTURB_ENV + "_SEED", seed))
         if not scale > 0:
             return []
-        rng = np.random.default_rng(run.perturb_seed)
+        rng = np.random.default_rng(seed)
         moved = 0
         for ph in self.phases:
             try:
@@ -128,7 +130,7 @@ class Simulation:
                 raise SceneError([Problem(self.scene.source, "run.perturb_positions", scale,
                                           f"{exc}; 0 (off) is accepted for this scene")]) from None
         return [f"initial positions of {moved} particles perturbed by up to {scale:g} of their size "
-                f"(seed {run.perturb_seed}, {by})"]
+                f"(seed {seed}, {by})"]
 
     def _history_expressions(self) -> dict:
         """``[run].history_expressions``, each checked against the history's own columns (and those before it)."""

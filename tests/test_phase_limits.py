@@ -166,7 +166,7 @@ def test_a_splash_particle_below_the_density_limit_is_reset_and_the_liquid_is_ch
     assert st["rho"][lone] == 1000.0 and st["p"][lone] == pytest.approx(0.0, abs=1e-9)
     st["rho"][centre] = 450.0
     with pytest.raises(SimulationError, match=r"below \[sph\].limits.min_density_ratio = 0.5, in the liquid "
-                                              r"\(its kernel 1.00 full, at least \[sph\].limits.splash_fill = 0.5\)"):
+                                              r"\(its kernel 1.00 full of liquid, at least \[sph\].limits.splash_fill = 0.5\)"):
         ph.check(8, 0.002)
     st["rho"][centre] = 1000.0
     st["rho"][lone] = 450.0

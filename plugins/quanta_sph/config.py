@@ -143,9 +143,10 @@ class SPHLimits(Params):
                                      "liquid (its kernel at least splash_fill full); a splash particle's density is reset "
                                      "to rho0 instead (-)")
     splash_fill: float = Field(0.5, ge=0, lt=1, description="a fluid particle whose kernel is less full than this (the "
-                               "sum of m_b / rho0_b W_ab over every particle b within its support, itself included: 1 inside "
-                               "the liquid, 0.67-0.79 at a flat free surface, 0.45-0.62 at a square corner, 0.14-0.27 "
-                               "alone, for the cubic spline and Wendland C2 at h = 1.3-2 dx) is a splash particle, out of the liquid: "
+                               "sum of m_b / rho0_b W_ab over the fluid particles b within its support, itself included, walls "
+                               "not counted: 1 inside the liquid, 0.67-0.79 at a flat free surface or a wall, 0.45-0.62 "
+                               "at a square corner, 0.14-0.27 alone, for the cubic spline and Wendland C2 at h = 1.3-2 dx) "
+                               "is a splash particle, out of the liquid: "
                                "when its density falls below min_density_ratio it is reset to its fluid's rho0 (a droplet "
                                "at rest pressure; an event says so) and the run goes on; 0: every particle is checked (-)")
     max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run (-)")

@@ -662,16 +662,18 @@ class SPHRuntime(Phase):
                 raise SimulationError(self._blow_up_message(code, i, step, time, fill))
             rho0 = float(self.rho0[st["mat"][i]])
             events.append(f"splash particle: set {st.sets[int(st['set'][i])].name!r}, particle id {int(st['id'][i])} "
-                          f"at step {step}, t = {time:.6g} s, its kernel {fill:.2f} full (below [sph].limits.splash_fill "
+                          f"at step {step}, t = {time:.6g} s, its kernel {fill:.2f} full of liquid (below [sph].limits.splash_fill "
                           f"= {lim.splash_fill:g}): density {float(st['rho'][i]):.6g} kg/m^3, below "
                           f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g} x rho0, reset to rho0 = {rho0:g}")
             st["rho"][i] = rho0
             self._pressure()  # the frame written after this check shows the reset particle's pressure
 
     def kernel_fill(self, i: int) -> float:
-        """How full particle ``i``'s kernel is: sum of m_b / rho0_b W(r_ab, h) over every particle b (walls included,
-        itself too) within its support, nearest periodic images: 1 inside the liquid, 0.67-0.79 at a flat free
-        surface, 0.45-0.62 at a square corner, W(0) dx^2 (0.14-0.27) alone (cubic spline, Wendland C2, h = 1.3-2 dx)."""
+        """How full of liquid particle ``i``'s kernel is: sum of m_b / rho0_b W(r_ab, h) over the fluid particles b
+        (of any fluid, itself included; wall particles not counted) within its support, nearest periodic images:
+        1 inside the liquid, 0.67-0.79 at a flat free surface or a wall, 0.45-0.62 at a square corner, W(0) dx^2
+        (0.14-0.27) alone (cubic spline, Wendland C2, h = 1.3-2 dx). A few particles that splashed into a wall's
+        layers have a kernel full of wall particles but little liquid (the dam break: three of them, 0.37)."""
         st = self.store
         d = st["x"] - st["x"][i]
         for axis in range(2):
@@ -679,7 +681,7 @@ class SPHRuntime(Phase):
                 d[:, axis] -= self.length[axis] * np.round(d[:, axis] / self.length[axis])
         r = np.hypot(d[:, 0], d[:, 1])
         h = float(st["h"][i]) if self.smoothing is not None else self.h
-        near = np.nonzero(r < self.kernel.support * h)[0]
+        near = np.nonzero((r < self.kernel.support * h) & (st["kind"] == 0))[0]
         volume = st["m"][near] / self.rho0[st["mat"][near]]
         W = self.kernel.W  # the loops' own kernel function (a rare call: a few dozen neighbours)
         return float(sum(v * W(float(rb), h) for v, rb in zip(volume, r[near])))
@@ -699,7 +701,7 @@ class SPHRuntime(Phase):
             I.NONFINITE_RHO: f"density rho = {rho} is not finite",
             I.RHO_LOW: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, below "
                        f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g}, in the liquid (its kernel "
-                       f"{fill:.2f} full, at least [sph].limits.splash_fill = {lim.splash_fill:g})",
+                       f"{fill:.2f} full of liquid, at least [sph].limits.splash_fill = {lim.splash_fill:g})",
             I.RHO_HIGH: f"density rho = {rho:.6g} kg/m^3 is {rho / self.rho0[mat]:.3g} x rho0, above "
                         f"[sph].limits.max_density_ratio = {lim.max_density_ratio:g}",
             I.TOO_FAST: f"speed |v| = {math.hypot(*v):.4g} m/s exceeds [sph].limits.max_mach = {lim.max_mach:g} "
