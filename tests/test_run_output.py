@@ -379,3 +379,28 @@ def test_a_frame_torn_by_a_kill_is_left_out(channel_run, tmp_path, torn):
     assert np.array_equal(run.frame(-1)["water"]["x"], whole.frame(want - 1)["water"]["x"])
     assert len(ET.parse(write_xdmf(cut)).getroot().findall(".//Time")) == want
     assert repair(cut) == want and len(quanta.load(cut).times) == want
+
+
+def test_a_profiler_holding_frames_does_not_stop_the_writer(tmp_path):
+    """Dask's workers sample their threads' stacks: a frame held for a moment keeps its locals alive, an
+    h5py attribute read in it stays open, and an open attribute made the SWMR start fail ("named
+    datatypes and/or attributes opened in the file": the sweep's Dask kill test, 1 run in 13). Here a
+    profiler keeps every frame: the writer must start, and go on writing a file it reopens."""
+    import sys
+
+    from quanta.io.hdf5 import RunWriter
+
+    layout = {"a": {"x": ((2,), "f8")}}
+    held = []
+    sys.setprofile(lambda frame, event, arg: held.append(frame) if event == "call" else None)
+    try:
+        w = RunWriter(tmp_path / "p.h5", layout, {}, xdmf=False, history=["e"])
+        w.write_frame(0.0, 0, {"a": {"x": np.zeros((3, 2))}})
+        counts = w.counts()
+        w.close()
+        w = RunWriter(tmp_path / "p.h5", layout, {}, xdmf=False, resume=counts)
+        w.write_frame(1.0, 1, {"a": {"x": np.ones((3, 2))}})
+        w.close()
+    finally:
+        sys.setprofile(None)
+    assert held and len(quanta.load(tmp_path / "p.h5")) == 2

@@ -107,12 +107,12 @@ class RunWriter:
             hist.create_dataset(h.replace("/", "_"), (0,), maxshape=(None,), chunks=(1024,),
                                 dtype="i8" if h == "step" else "f8")
         f.attrs["history_names"] = json.dumps(names)
-        self._attach()
+        self._attach(names)
         f.swmr_mode = True
         self.nframes = 0
         self._xdmf = XdmfWriter(self.path, layout, topologies) if xdmf else None
 
-    def _attach(self) -> None:
+    def _attach(self, history_names: list[str]) -> None:
         f = self.f
         self._times, self._steps, self._kind, self._events = f["times"], f["steps"], f["frame_kind"], f["events"]
         self._sets = {name: (f[f"sets/{name}/offsets"], {field: f[f"sets/{name}/{field}"] for field in fields})
@@ -120,7 +120,7 @@ class RunWriter:
         self._starts = {name: {field: f[f"sets/{name}/starts/{field}"] for field in fields}
                         for name, fields in self.layout.items()}
         self._last: dict[tuple[str, str], tuple[int, np.ndarray]] = {}   # (set, field) -> (start, values) last written
-        self._history_names = json.loads(f.attrs["history_names"])
+        self._history_names = history_names
         self._history = {h: f["history/" + h.replace("/", "_")] for h in self._history_names}
         self._rows: list[tuple] = []
 
@@ -142,14 +142,15 @@ class RunWriter:
 
             raise QuantaError(f"{self.path}: the run writing it is still going; stop it before resuming")
         try:
-            h5py.File(self.path, "r").close()
+            version, names = _written_attrs(self.path)
         except OSError:  # left marked open for writing (kill -9): copy its complete frames into a clean file
             repair(self.path)
+            version, names = _written_attrs(self.path)
         f = self.f = h5py.File(self.path, "a", libver=LIBVER)
         f.attrs["writer_pid"] = os.getpid()
         f.attrs["writer_host"] = socket.gethostname()
         k = counts["frames"]
-        if int(f.attrs.get("format_version", 1)) < 2:   # every field's rows were the offsets': say so in starts
+        if version < 2:   # every field's rows were the offsets': say so in starts
             for name in self.layout:
                 g = f[f"sets/{name}"]
                 old = field_starts(g, k)
@@ -157,7 +158,7 @@ class RunWriter:
                 for field, a in old.items():
                     starts.create_dataset(field, data=a.astype("i8"), maxshape=(None,), chunks=(256,))
             f.attrs["format_version"] = FORMAT_VERSION
-        self._attach()
+        self._attach(names)
         if self._times.shape[0] < k:
             from ..errors import QuantaError
 
@@ -258,6 +259,18 @@ class RunWriter:
         if self._xdmf is not None:
             self._xdmf.close()
             write_xdmf(self.path)
+
+
+def _written_attrs(path) -> tuple[int, list[str]]:
+    """``format_version`` and ``history_names`` of a run file, read through a handle of their own.
+
+    A writer must not read an attribute through the handle that is to start SWMR writing: h5py closes an
+    attribute only when the last reference to it goes, and a sampling profiler (every Dask worker runs one)
+    that holds the reading frame for a moment keeps it open; an open attribute makes the SWMR start fail
+    ("named datatypes and/or attributes opened in the file"). Closing a file closes every object read
+    through it, whoever still refers to it."""
+    with h5py.File(path, "r") as f:
+        return int(f.attrs.get("format_version", 1)), json.loads(f.attrs["history_names"])
 
 
 def writer_alive(path) -> int | None:
