@@ -41,7 +41,8 @@ def test_vibration_first_mode_within_3_percent(tmp_path):
 
 
 def pull_scene(**bpm):
-    """Two rows of bonded discs; the right column pulled away at 1 m/s."""
+    """Two rows of bonded discs; the right column pulled away at 1 m/s. It parts with 2 tensile cracks in each of
+    13 runs (as is, and perturbed by 1e-12 of a radius, seeds 0-11): fewer cannot part a bar of two rows."""
     return {
         "run": {"end_time": 2e-5, "output_every": 5e-6, "progress": False},
         "domain": {"box": [[-0.01, 0.03], [-0.01, 0.01]]},
@@ -260,15 +261,22 @@ def test_brazilian_disc_carve_with_flats():
     assert n_c.min() >= 2 and len(pk.r) > 50
 
 
-def test_brazilian_small_disc_splits_along_the_loaded_diameter(tmp_path):
+@pytest.mark.parametrize("perturb", [0.0, 1e-12], ids=["as-is", "perturbed"])
+def test_brazilian_small_disc_splits_along_the_loaded_diameter(tmp_path, perturb):
     """A 12 mm disc of the example's rock between jaws: the peak comes with tensile cracks near the
-    loaded (vertical) diameter, where the elastic solution puts the largest tension."""
+    loaded (vertical) diameter, where the elastic solution puts the largest tension.
+
+    Which bonds break is chaotic. Over 13 runs (as is, and initial positions perturbed by 1e-12 of a radius,
+    seeds 0-11; the "perturbed" case here is seed 0): closure at the peak 0.6702 of the final closure, the force
+    left 0.005-0.041 of the peak, 40-42 tensile and 2 shear cracks, the tensile cracks' median distance from the
+    loaded diameter 0.060-0.064 D. Each bound below is at least twice the worst of these."""
     jaw = "[[0.006, 0.008], [{}, {}]]"
     ov = ["solid.rock.genesis.box=[[0.0, 0.014], [0.0, 0.014]]",
           "solid.rock.genesis.carve={centre = [0.007, 0.007], radius = 0.006, flat = 0.002}",
           f"solid.rock.group.top_jaw.region={jaw.format(0.012016, 0.02)}",
           f"solid.rock.group.bottom_jaw.region={jaw.format(-0.01, 0.001984)}",
-          "domain.box=[[-0.01, 0.024], [-0.01, 0.024]]", "run.end_time=0.0008", "run.output_every=0.0008"]
+          "domain.box=[[-0.01, 0.024], [-0.01, 0.024]]", "run.end_time=0.0008", "run.output_every=0.0008",
+          f"run.perturb_positions={perturb!r}"]
     Simulation(load_scene(ROOT / "examples/rock_fracture/brazilian.toml", overrides=ov)).run(
         output=tmp_path / "bts.h5", progress=False)
     closure, force, sigma_t, closure_peak, n_t, n_s = rock.brazilian(tmp_path / "bts.h5", diameter=0.012)

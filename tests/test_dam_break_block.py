@@ -1,4 +1,10 @@
-"""Dam break on a bonded-particle block (examples/dam_break_block), coarse: 10 mm water, 0.3 s."""
+"""Dam break on a bonded-particle block (examples/dam_break_block), coarse: 10 mm water, 0.3 s.
+
+Which bonds break, and which splash particle goes where, is chaotic; the bounds below are far from where
+round-off moves them. Over 13 runs (as is, and initial positions perturbed by 1e-12 of h, seeds 0-11): 276-304
+bonds broken by t = 0.3 s (265-294 in tension, 10-17 in shear; the first at t = 0.205 s in each), the largest
+impulse 23.1-24.2 N s/m, the impulses' balance below 2e-16 and the mass drift 1.2e-16 of the mass in each. No
+perturbed twin runs here (22 s): the nearest bound is a thousand times the scatter."""
 from __future__ import annotations
 
 from pathlib import Path

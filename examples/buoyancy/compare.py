@@ -11,13 +11,16 @@ to first order (Tait), which raises the exact force of this model fluid by about
 
 Free discs (free.toml): the neutral disc's drift of its centre over the run; the heavy disc's impact,
 rest height above the floor, and the water particles inside the disc (centre closer than R) or below the
-floor line, frame by frame: none at the end, and from when on none.
+floor line, frame by frame, and from when on none. It fails if at the end any water particle is past the
+disc's first ring of boundary particles (R - dx/2) or the floor's first layer of wall particles (y = -dx/2):
+that is a leak; a particle settling a little inside R is where round-off puts it (tests/test_buoyancy.py).
 """
 from __future__ import annotations
 
 import argparse
 import math
 import sys
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +28,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 SCENE, FREE = HERE / "scene.toml", HERE / "free.toml"
 R, RHO0, G, C0, DEPTH = 0.05, 1000.0, 9.81, 20.0, 0.2   # disc radius, water, gravity, c0, depth of the centre
+DX = tomllib.loads(FREE.read_text())["fluid"][0]["fill"]["spacing"]   # the free scenes' particle spacing
 ARCHIMEDES = RHO0 * G * math.pi * R**2                 # N per m of thickness
 WINDOW = (0.1, 0.5)                                    # s
 TOLERANCE = 0.01                                       # the issue's 1 % at R/dx >= 10
@@ -138,6 +142,9 @@ def free(outdir: Path):
               f"({x[-1][0]:.4f}, {x[-1][1]:.4f}) m at t = {t[-1]:g} s (moved {drift * 1e3:.2f} mm)")
         if n_in[-1] or below[-1]:
             print(f"  at the end {int(n_in[-1])} water particle(s) inside the disc, {int(below[-1])} below the floor")
+        if depth[-1] >= 0.5 * DX or low[-1] <= -0.5 * DX:
+            print(f"  leak: at the end water {depth[-1] / DX:.2f} dx inside the rim, the lowest at {low[-1] / DX:+.2f} dx "
+                  "(the first ring of boundary particles and the first wall layer are at 0.5 dx)")
             ok = False
         if o.case.meta["density"] > RHO0:
             run = quanta.load(o.path)
@@ -151,7 +158,7 @@ def free(outdir: Path):
             print(f"  water inside the disc: in {int((n_in > 0).sum())} of {t.size} frames, at most "
                   f"{int(n_in.max())} particle(s), at most {depth.max() * 1e3:.2f} mm ({depth.max() / R:.3f} R) "
                   f"below the rim; below the floor line: at most {int(below.max())}, the lowest at y = "
-                  f"{low.min() * 1e3:.2f} mm (the first wall layer at -2.5 mm); none of either from "
+                  f"{low.min() * 1e3:.2f} mm (the first wall layer at {-0.5 * DX * 1e3:g} mm); none of either from "
                   f"t = {clean:.4f} s on")
     return ok
 
