@@ -4,7 +4,8 @@ Which bonds break, and which splash particle goes where, is chaotic; the bounds 
 round-off moves them. Over 13 runs (as is, and initial positions perturbed by 1e-12 of h, seeds 0-11): 276-304
 bonds broken by t = 0.3 s (265-294 in tension, 10-17 in shear; the first at t = 0.205 s in each), the largest
 impulse 23.1-24.2 N s/m, the impulses' balance below 2e-16 and the mass drift 1.2e-16 of the mass in each. No
-perturbed twin runs here (22 s): the nearest bound is a thousand times the scatter."""
+perturbed twin runs here (22 s): each bound is at least ten times the spread away (any bond broken against
+276-304, 1 N s/m against 23.1-24.2, 1e-12 and 1e-13 against 2e-16 and 1.2e-16)."""
 from __future__ import annotations
 
 from pathlib import Path
