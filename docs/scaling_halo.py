@@ -30,8 +30,8 @@ def main(argv=None):
     x, reach = np.concatenate(xs), np.concatenate(reach)
     ax = int(np.argmax(x.max(0) - x.min(0)))
     print(f"{args.run}: {len(x)} particles, reach median {np.median(reach):.4g} m, max {reach.max():.4g} m")
+    s = np.sort(x[:, ax])
     for P in (2, 4, 8, 16):
-        s = np.sort(x[:, ax])
         cuts = s[(np.arange(1, P) * len(s)) // P]
         halo = sum(int((np.abs(x[:, ax] - c) < reach).sum()) for c in cuts)
         print(f"  {P:2d} strips: {halo / P:7.0f} halo particles per rank, {halo / len(x):6.1%} of a rank's own")
