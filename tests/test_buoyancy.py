@@ -66,10 +66,12 @@ def test_heavy_disc_settles_on_the_floor_with_no_water_through_its_boundary(tmp_
         "solid.disc.density=2000.0", f"fluid.water.fill.spacing={dx}", "run.end_time=0.8",
         "run.output_times=[0.2, 0.75, 0.8]", "run.progress=false"] + perturb))
     assert sim.run(output=out).status == "completed"
-    track = load_example("buoyancy").disc_track(out)
-    y, depth, lowest = track[:, 2], track[:, 4], track[:, 6]
+    buoyancy = load_example("buoyancy")
+    track = buoyancy.disc_track(out)
+    y = track[:, 2]
+    through_disc, through_floor = buoyancy.leaks(track, dx)
     assert y[1] < 0.2 - 0.01                      # it sinks
     assert abs(y[-1] - 0.05) < 1e-4               # and rests on the floor (R = 0.05 m), by t = 0.75 s
     assert abs(y[-2] - y[-1]) < 1e-4
-    assert depth[-2:].max() < 0.5 * dx, "water past the disc's first ring of boundary particles at rest"
-    assert lowest[-2:].min() > -0.5 * dx, "water past the floor's first layer of wall particles at rest"
+    assert not through_disc[-2:].any(), "water past the disc's first ring of boundary particles at rest"
+    assert not through_floor[-2:].any(), "water past the floor's first layer of wall particles at rest"

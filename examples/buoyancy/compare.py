@@ -121,6 +121,12 @@ def disc_track(run_file):
     return np.array(rows)
 
 
+def leaks(track, dx):
+    """Per frame of :func:`disc_track`: water past the disc's first ring of boundary particles (R - dx/2 from
+    its centre), and water past the floor's first layer of wall particles (y = -dx/2)."""
+    return track[:, 4] >= 0.5 * dx, track[:, 6] <= -0.5 * dx
+
+
 def free(outdir: Path):
     import quanta
     from quanta.bench.study import Case, run_study
@@ -142,7 +148,8 @@ def free(outdir: Path):
               f"({x[-1][0]:.4f}, {x[-1][1]:.4f}) m at t = {t[-1]:g} s (moved {drift * 1e3:.2f} mm)")
         if n_in[-1] or below[-1]:
             print(f"  at the end {int(n_in[-1])} water particle(s) inside the disc, {int(below[-1])} below the floor")
-        if depth[-1] >= 0.5 * DX or low[-1] <= -0.5 * DX:
+        through_disc, through_floor = leaks(tr, DX)
+        if through_disc[-1] or through_floor[-1]:
             print(f"  leak: at the end water {depth[-1] / DX:.2f} dx inside the rim, the lowest at {low[-1] / DX:+.2f} dx "
                   "(the first ring of boundary particles and the first wall layer are at 0.5 dx)")
             ok = False
