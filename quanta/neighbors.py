@@ -63,6 +63,18 @@ class CellGrid:
         """Like :meth:`bin`, writing ``order`` into a given (n,) int64 array."""
         bin_particles(x, self.lo, self.inv_cell, self.n[0], self.n[1], self.cell_start, order)
 
+    def cell_max(self, values: np.ndarray, out: np.ndarray) -> float:
+        """out[c] = the largest of ``values`` (in binned order) over cell c's particles (0 where it has none);
+        out[ncell] = the largest of all (0 with no particle).  ``out`` has ``ncell + 1`` entries.  A pair loop
+        with a per-particle radius (SPH with varying h) skips the cells this bound puts out of reach."""
+        cell_max(self.cell_start, values, out)
+        return float(out[self.ncell])
+
+    def params(self) -> np.ndarray:
+        """[x0, y0, cell width, cell height]: the cell geometry a loop needs to measure the distance from a
+        point to a cell (it visits cells in index space, across periodic seams)."""
+        return np.array([self.lo[0], self.lo[1], self.cell[0], self.cell[1]])
+
     def pairs(self, x: np.ndarray) -> np.ndarray:
         """All pairs (i < j) closer than ``radius`` (minimum image on periodic axes); (k, 2) int64.
 
@@ -98,6 +110,20 @@ def bin_particles(x, lo, inv_cell, ncx, ncy, cell_start, order):
         c = cell[i]
         order[counts[c]] = i
         counts[c] += 1
+
+
+@njit(cache=True, parallel=True)
+def cell_max(cell_start, values, out):
+    ncell = cell_start.shape[0] - 1
+    for c in prange(ncell):
+        m = 0.0
+        for i in range(cell_start[c], cell_start[c + 1]):
+            m = max(m, values[i])
+        out[c] = m
+    m = 0.0
+    for c in range(ncell):
+        m = max(m, out[c])
+    out[ncell] = m
 
 
 @njit(cache=True, inline="always")

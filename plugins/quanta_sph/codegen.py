@@ -80,15 +80,48 @@ CUT_VARIABLE = '''\
                             continue
 '''
 
-#: the gather loop over the neighbours b of particle a (position xa, ya): every pass uses it;
-#: ``hp`` is the pair's smoothing length (constant, or the mean of the two particles' h)
-NEIGHBOURS = '''\
+#: the cells around particle a's cell (cx, cy) that the gather loop visits.  With one h the cells are no
+#: smaller than the support: the 3 x 3 block.  With varying h (CELLS_VARIABLE) the cells are sized by a
+#: typical h and a visits, in index space (across periodic seams too), the cells within the farthest reach
+#: of its pairs, support (h_a + h_max) / 2, skipping each cell whose nearest point lies beyond
+#: support (h_a + hc[cell]) / 2, hc the largest h in that cell (its last entry the largest of all; gp the
+#: grid's x0, y0, cell width and height).  A skipped cell holds no pair the cut below would keep (the
+#: reach is widened by 1e-9 of itself against round-off), so the pairs are those of a 3 x 3 search on
+#: cells of the largest support.
+CELLS_CONSTANT = '''\
             for dcy in range(-1, 2):
                 for dcx in range(-1, 2):
                     nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
                     if nc < 0:
                         continue
-                    for ib in range(cell_start[nc], cell_start[nc + 1]):
+'''
+CELLS_VARIABLE = '''\
+            ha_ = hh[{A}]
+            reach_ = {HALF_SUPPORT} * (ha_ + hc[hc.shape[0] - 1])
+            fx_ = {XA} - gp[0] - cx * gp[2]
+            fy_ = {YA} - gp[1] - cy * gp[3]
+            kx_ = int(reach_ / gp[2]) + 1
+            ky_ = int(reach_ / gp[3]) + 1
+            for dcy in range(-ky_, ky_ + 1):
+                dy_ = max(0.0, max(dcy * gp[3] - fy_, fy_ - (dcy + 1) * gp[3]))
+                if dy_ >= reach_:
+                    continue
+                for dcx in range(-kx_, kx_ + 1):
+                    dx_ = max(0.0, max(dcx * gp[2] - fx_, fx_ - (dcx + 1) * gp[2]))
+                    if dx_ >= reach_:
+                        continue
+                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
+                    if nc < 0:
+                        continue
+                    rcell_ = {HALF_SUPPORT} * (ha_ + hc[nc])
+                    if dx_ * dx_ + dy_ * dy_ >= rcell_ * rcell_:
+                        continue
+'''
+
+#: the gather loop over the neighbours b of particle a (position xa, ya): every pass uses it;
+#: ``hp`` is the pair's smoothing length (constant, or the mean of the two particles' h)
+NEIGHBOURS = '''\
+{CELLS}                    for ib in range(cell_start[nc], cell_start[nc + 1]):
                         rx = xa - x[ib, 0] - sx
                         ry = ya - x[ib, 1] - sy
                         r2 = rx * rx + ry * ry
@@ -96,7 +129,7 @@ NEIGHBOURS = '''\
 
 WALL_EXTRAPOLATE = '''
 @njit(parallel=True, cache=True)
-def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
+def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
                      eos_prm, bf_prm, vt, aw):
     """Wall particles of extrapolating models take pressure, density and velocity from their
     fluid neighbours (Adami, Hu & Adams 2012):
@@ -139,7 +172,7 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
 
 DENSITY_RATE = '''
 @njit(parallel=True, cache=True)
-def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
+def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
                   evolves, bf_prm, diff_prm, drho):
     """d(rho_a)/dt of fluid particles and evolving wall particles, from the velocities of the
     half step (the leapfrog treats rho like a position: see integrate.py)."""
@@ -185,7 +218,7 @@ DIFF = '''\
 
 DENSITY_SUM = '''
 @njit(parallel=True, cache=True)
-def {NAME}(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, rho, m, kind, in_sums, out):
+def {NAME}(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, rho, m, kind, in_sums, out):
     """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included){SHEPARD_DOC}.
     Wall particles keep their density."""
     for c in prange(ncx * ncy):
@@ -226,7 +259,7 @@ def density_sum_source(shepard: bool, skip: bool) -> str:
 
 RATES_HEAD = '''
 @njit(parallel=True, cache=True)
-def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
+def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
           mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
     for c in prange(ncx * ncy):
         cx = c % ncx
@@ -358,7 +391,7 @@ CARRIED_ENERGY = '''\
 {CARRIED_ENERGY_V}'''
 CARRIED_REACTION = '''
 @njit(parallel=True, cache=True)
-def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, v, rho, p, cs, m, kind, mat, eos_prm,
+def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
                      mu_mat, visc_prm, e, vt, kc, fr):
     """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
     neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
@@ -372,12 +405,7 @@ def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
             yw = x[ib, 1]
             frx = 0.0
             fry = 0.0
-            for dcy in range(-1, 2):
-                for dcx in range(-1, 2):
-                    nc, sx, sy = neighbour_cell(cx, cy, dcx, dcy, ncx, ncy, per_x, per_y, lx, ly)
-                    if nc < 0:
-                        continue
-                    for ia in range(cell_start[nc], cell_start[nc + 1]):
+{CARRIED_CELLS}                    for ia in range(cell_start[nc], cell_start[nc + 1]):
                         if kind[ia] != 0:
                             continue
                         rx = x[ia, 0] + sx - xw
@@ -401,7 +429,7 @@ def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, x, 
 
 ZONE_GATHER = '''
 @njit(parallel=True, cache=True)
-def zone_gather(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, lo, inv_cell, x, v, rho, e, m, kind, mat, zone,
+def zone_gather(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, lo, inv_cell, x, v, rho, e, m, kind, mat, zone,
                 rows, xg, out):
     """Open-boundary zones: Shepard-normalised fluid values at the points xg[k] mirrored from zone particle
     rows[k], from fluid particles of its material outside every zone: out[k] = (sum V W, rho, vx, vy, e)."""
@@ -560,6 +588,10 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
     cut = CUT_VARIABLE.replace("{SUPPORT2}", repr(float(kernel.support) ** 2)) if variable_h else CUT_CONSTANT
+    cells = CELLS_VARIABLE.replace("{HALF_SUPPORT}", repr(0.5 * float(kernel.support) * (1.0 + 1e-9))) if variable_h \
+        else CELLS_CONSTANT
+    source = source.replace("{CARRIED_CELLS}", cells.replace("{A}", "ib").replace("{XA}", "xw").replace("{YA}", "yw"))
+    source = source.replace("{CELLS}", cells.replace("{A}", "ia").replace("{XA}", "xa").replace("{YA}", "ya"))
     source = source.replace("{EB}", "e[ib]" if energy is not None else "0.0")
     source = source.replace("{CUT}", cut).replace("{HA}", "hh[ia]" if variable_h else "h")
     if not wall_models:  # every particle is fluid (kind 0): the kind tests fold away (13 % of a pass, measured)

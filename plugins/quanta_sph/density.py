@@ -70,13 +70,24 @@ class Summation(Component):
 
 @njit(parallel=True, cache=True)
 def density_scaled_h(h, m, rho, kind, h0, h_over_dx, growth):
-    hmax = 0.0
     for i in prange(h.shape[0]):
         if kind[i] == 0:
-            hi = min(h_over_dx * np.sqrt(m[i] / rho[i]), growth * h0)
-            h[i] = hi
-            hmax = max(hmax, hi)
-    return hmax
+            h[i] = min(h_over_dx * np.sqrt(m[i] / rho[i]), growth * h0)
+    return _fluid_max_mean(h, kind)
+
+
+@njit(cache=True)
+def _fluid_max_mean(h, kind):
+    """The largest and the mean h of the fluid particles, summed in order: the same bits on any number of threads."""
+    hmax = 0.0
+    hsum = 0.0
+    n = 0
+    for i in range(h.shape[0]):
+        if kind[i] == 0:
+            hmax = max(hmax, h[i])
+            hsum += h[i]
+            n += 1
+    return hmax, hsum / max(n, 1)
 
 
 class DensityScaledParams(Params):
@@ -93,9 +104,10 @@ class DensityScaledH(Component):
     Params = DensityScaledParams
     examples = [{}]
 
-    def update(self, h, m, rho, kind, h0, h_over_dx) -> float:
-        """Set h of the fluid particles in place; returns the largest."""
-        return float(density_scaled_h(h, m, rho, kind, h0, h_over_dx, self.params.max_growth))
+    def update(self, h, m, rho, kind, h0, h_over_dx) -> tuple[float, float]:
+        """Set h of the fluid particles in place; returns the largest and the mean (the cells follow the mean)."""
+        hmax, hmean = density_scaled_h(h, m, rho, kind, h0, h_over_dx, self.params.max_growth)
+        return float(hmax), float(hmean)
 
 
 # ---- density diffusion (delta-SPH) -----------------------------------------------------

@@ -7,7 +7,7 @@ import numpy as np
 
 from quanta.compile import compile_module
 from quanta.errors import SimulationError
-from quanta.neighbors import CellGrid, neighbour_cell
+from quanta.neighbors import CellGrid, GridTooLarge, neighbour_cell
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
 from quanta.phase import BoundaryView, ParticleView, Phase, SetData
 from quanta.plan import Skipped, Stage
@@ -91,6 +91,11 @@ class SPHRuntime(Phase):
         self.hi = np.array([box[0][1], box[1][1]])
         self.length = self.hi - self.lo
         self.grid = CellGrid(box, self.rc, self.per)   # its size checked by the validator (grid_too_large)
+        # varying h: the cells are sized by the fluid's mean h (cell_h), the loops reach past them as far as each
+        # particle's pairs can (hc: the largest h per cell and of all); rc stays the largest support reached
+        self.cell_h = self.h
+        self._hc = np.zeros(self.grid.ncell + 1)
+        self._gp = self.grid.params()
         bf = scene.slots.get("body_force")
         self.body_force = None if bf is None or (hasattr(bf, "is_zero") and bf.is_zero()) else bf
         self.bf_prm = self.body_force.prm() if self.body_force is not None else _EMPTY1
@@ -271,6 +276,22 @@ class SPHRuntime(Phase):
         order = self.grid.bin(st["x"])
         st.permute(order, self.permuted)
         self._version += 1
+        if self.smoothing is not None:
+            self.grid.cell_max(st["h"], self._hc)
+
+    def _grid_args(self):
+        """The arguments every pair loop starts with: the cell list, the periodic lengths, the cut and h."""
+        g = self.grid
+        return (g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+                self.rc * self.rc, self.h, self._hh(), self._hc, self._gp)
+
+    def _use_grid(self, cell_h: float) -> None:
+        """Cells of the support of ``cell_h`` (at least that of the largest h reached with one h)."""
+        radius = self.kernel.support * cell_h if self.smoothing is not None else self.rc
+        self.grid = CellGrid(self.scene.core.domain.box, radius, self.per)
+        self.cell_h = cell_h
+        self._hc = np.zeros(self.grid.ncell + 1)
+        self._gp = self.grid.params()
 
     def _leaving(self, dt=0.0):
         """Fluid particles past a non-periodic side of the box: marked for deletion (gone at the cell rebuild)."""
@@ -296,27 +317,22 @@ class SPHRuntime(Phase):
         st = self.store
         g = self.grid
         out = np.zeros((rows.shape[0], 5))
-        self.mod.zone_gather(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                             self.rc * self.rc, self.h, self._hh(), g.lo, g.inv_cell, st["x"], st["v"], st["rho"],
+        self.mod.zone_gather(*self._grid_args(), g.lo, g.inv_cell, st["x"], st["v"], st["rho"],
                              st["e"] if self.energy is not None else _EMPTY1, st["m"], st["kind"], st["mat"], st["zone"],
                              rows.astype(np.int64), np.ascontiguousarray(xg), out)
         return out
 
     def _density_sum(self, dt=0.0, shepard=False):
         st = self.store
-        g = self.grid
         out = st.spare("rho")
         f = self.mod.density_shepard if shepard else self.mod.density_sum
-        f(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-          self.rc * self.rc, self.h, self._hh(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums, out)
+        f(*self._grid_args(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums, out)
         st.swap("rho")
 
     def _density_rate(self, dt=0.0):
         """d(rho)/dt from the positions just drifted and the half-step velocities, then rho += dt drho."""
         st = self.store
-        g = self.grid
-        self.mod.density_rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                               self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
+        self.mod.density_rates(*self._grid_args(), st["x"], st["v"], st["rho"], st["p"],
                                st["e"] if self.energy is not None else _EMPTY1, st["m"], st["kind"], st["mat"],
                                self.eos_prm, self.in_sums, self.evolves, self.bf_prm, self.diff_prm, st["drho"])
         if dt:
@@ -336,9 +352,12 @@ class SPHRuntime(Phase):
         return self.store["h"] if self.smoothing is not None else _EMPTY1
 
     def _smoothing(self, dt=0.0):
-        """h_a from the density; a bigger grid (and a new cell sort) when the largest h outgrows it."""
+        """h_a from the density.  The largest support reached (rc, never shrinking) is checked against the
+        periodic lengths; the cells follow the fluid's mean h: rebuilt (with a new cell sort) when it leaves
+        [0.8, 1.25] of the h they were sized by, so that a particle visits about the cells its own support
+        reaches however far the largest h has grown (docs/performance.md)."""
         st = self.store
-        hmax = self.smoothing.update(st["h"], st["m"], st["rho"], st["kind"], self.h, self.cfg.table.h_over_dx)
+        hmax, hmean = self.smoothing.update(st["h"], st["m"], st["rho"], st["kind"], self.h, self.cfg.table.h_over_dx)
         if self.kernel.support * hmax > self.rc:
             rc = self.kernel.support * hmax * 1.1
             for axis in range(2):
@@ -348,14 +367,19 @@ class SPHRuntime(Phase):
                         f"of at least {2 * rc:.4g} m along {'xy'[axis]} (it is {self.length[axis]:.4g} m); widen "
                         "[domain].box along that axis or lower [sph].smoothing_length.max_growth")
             self.rc = rc
-            self.grid = CellGrid(self.scene.core.domain.box, self.rc, self.per)
-            self._neighbours()
+        if hmean > 0.0 and not 0.8 <= hmean / self.cell_h <= 1.25:
+            try:
+                self._use_grid(hmean)
+            except GridTooLarge:  # (h fell so far that cells of its support would not fit: keep the cells)
+                pass
+            else:
+                self._neighbours()
+                return
+        self.grid.cell_max(st["h"], self._hc)
 
     def _wall_extrapolate(self, dt=0.0):
         st = self.store
-        g = self.grid
-        self.mod.wall_extrapolate(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                                  self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
+        self.mod.wall_extrapolate(*self._grid_args(), st["x"], st["v"], st["rho"], st["p"],
                                   st["e"] if self.energy is not None else _EMPTY1, st["kind"], st["mat"], st["set"],
                                   self.set_prm, self.extrap,
                                   self.eos_prm, self.bf_prm, st["v_wall"], st["a_wall"] if self.carried_kind else _EMPTY2)
@@ -365,7 +389,6 @@ class SPHRuntime(Phase):
 
     def _rates(self, dt=0.0):
         st = self.store
-        g = self.grid
         divv_out = _EMPTY1
         if self.heat is not None:  # the divergence of this evaluation, read at the next one (walls: 0)
             divv_out = st.spare("divv")
@@ -373,8 +396,7 @@ class SPHRuntime(Phase):
                 divv_out[st["kind"] != 0] = 0.0
         wn = st["wall_normal"] if self.needs_geometry else _EMPTY2
         wd = st["wall_depth"] if self.needs_geometry else _EMPTY1
-        self.mod.rates(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
-                       self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"], st["p"],
+        self.mod.rates(*self._grid_args(), st["x"], st["v"], st["rho"], st["p"],
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], self.eos_prm, st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
@@ -388,8 +410,7 @@ class SPHRuntime(Phase):
         if self.heat is not None:
             st.swap("divv")
         if self.carried_kind:
-            self.mod.carried_reaction(g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0],
-                                      self.length[1], self.rc * self.rc, self.h, self._hh(), st["x"], st["v"], st["rho"],
+            self.mod.carried_reaction(*self._grid_args(), st["x"], st["v"], st["rho"],
                                       st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                                       st["mat"], self.eos_prm, self.mu_mat, self.visc_prm,
                                       st["e"] if self.energy is not None else _EMPTY1, st["v_wall"], self.carried_kind,
@@ -430,8 +451,10 @@ class SPHRuntime(Phase):
                              "fluid particles past a non-periodic side of the box are deleted (counted per fluid)",
                              self._leaving))
         out.append(Stage("sph", "neighbours", "cell_list", [],
-                         f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.rc:.4g} m; "
-                         "arrays reordered by cell (removed particles compacted out)", self._neighbours))
+                         f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.grid.radius:.4g} m"
+                         + (" (the support of the fluid's mean h, rebuilt when it changes by 20 %; each particle visits "
+                            "the cells its pairs can reach)" if self.smoothing is not None else "")
+                         + "; arrays reordered by cell (removed particles compacted out)", self._neighbours))
         if self.summation:
             out.append(Stage("sph", "density", "density_sum", [names["density"]],
                              "summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
@@ -511,6 +534,11 @@ class SPHRuntime(Phase):
     #: kernels measured unstable below an h / dx (docs/stability.md, quanta bench sph-lattice-stability: a lattice
     #: under pressure rearranges at h = 1.3 and 1.6 dx, stays at rest at 2 dx)
     LATTICE_H_MIN = {"wendland_c2": 2.0}
+
+    def benchmark_box(self, particles):
+        from .bench import same_components_box
+
+        return same_components_box(self, particles)
 
     def perturb_positions(self, scale, rng):
         st = self.store
@@ -716,15 +744,14 @@ class SPHRuntime(Phase):
     def snapshot(self):
         """Every field of every active particle, the count and next id, the smoothing grid, the filter and
         deletion counters: a restore continues bit for bit."""
-        return {"store": self.store.snapshot(), "rc": self.rc, "filter_count": self._filter_count,
+        return {"store": self.store.snapshot(), "rc": self.rc, "cell_h": self.cell_h, "filter_count": self._filter_count,
                 "wall_mass_set": self._wall_mass_set, "deleted": self.deleted.copy(),
                 "zones": self.zones.snapshot() if self.zones is not None else None}
 
     def restore(self, snap) -> None:
         self.store.restore(snap["store"])
-        if snap["rc"] != self.rc:
-            self.rc = snap["rc"]
-            self.grid = CellGrid(self.scene.core.domain.box, self.rc, self.per)
+        self.rc = snap["rc"]
+        self._use_grid(snap.get("cell_h", self.h))
         self._filter_count = snap["filter_count"]
         self._wall_mass_set = snap["wall_mass_set"]
         self.deleted[...] = snap["deleted"]
