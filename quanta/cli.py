@@ -322,7 +322,10 @@ def plot(run_file, field, frame, output):
 @click.option("--busy", type=int, default=0, show_default=True, metavar="K",
               help="run it again beside K CPU-bound processes: as quanta runs (threads adapting), with the threads "
                    "pinned, and with 1 thread")
-def bench(name, n, threads, steps, busy):
+@click.option("--scene", "scenes", multiple=True, type=click.Path(dir_okay=False),
+              help="a scene file to measure instead of every example (repeatable; scenes, start-up)")
+@click.option("--seconds", type=float, default=None, help="wall time each scene is measured for (scenes; default 10)")
+def bench(name, n, threads, steps, busy, scenes, seconds):
     """Run benchmark NAME and print its figures (no name: list benchmarks)."""
     from .registry import Registry
 
@@ -337,7 +340,14 @@ def bench(name, n, threads, steps, busy):
         close = difflib.get_close_matches(name, list(benches), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise QuantaError(f"unknown benchmark {name!r}; available: {', '.join(sorted(benches))}{hint}")
-    opts = {k: v for k, v in (("n", n), ("threads", threads), ("steps", steps)) if v is not None}
+    opts = {k: v for k, v in (("n", n), ("threads", threads), ("steps", steps), ("scenes", list(scenes) or None),
+                              ("seconds", seconds)) if v is not None}
+    import inspect
+
+    accepted = inspect.signature(benches[name].run).parameters
+    for key in ("scenes", "seconds"):
+        if key in opts and key not in accepted:
+            raise QuantaError(f"benchmark {name!r} does not take --{key[:-1] if key == 'scenes' else key}")
     if busy < 0:
         raise QuantaError(f"--busy is a number of competing processes (0 or more); got {busy}")
     if not busy:

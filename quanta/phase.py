@@ -208,6 +208,12 @@ class Phase(abc.ABC):
         """(role, name) of every component this phase runs, for provenance."""
         return [("phase", self.name)]
 
+    def benchmark_box(self, particles: int) -> dict | None:
+        """A scene (as a dict) of about ``particles`` particles of this phase with the components it runs, in a
+        doubly periodic box at uniform resolution: what ``quanta bench scenes`` measures a scene against (the
+        cost of its walls, zones, coupling and output is what the box leaves out).  None: no such box."""
+        return None
+
     # -- output ----------------------------------------------------------------------
     @abc.abstractmethod
     def layout(self) -> dict:

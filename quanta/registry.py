@@ -174,9 +174,9 @@ class Registry:
         return dict(sorted(suites.items()))
 
     def benchmarks(self) -> dict:
-        from .bench.startup import BENCHMARKS_CORE
+        from .bench import core_benchmarks
 
-        out: dict = dict(BENCHMARKS_CORE)
+        out: dict = core_benchmarks()
         for impl in self.pm.hook.quanta_benchmarks.get_hookimpls():
             for key, bench in (impl.function() or {}).items():
                 if key in out:

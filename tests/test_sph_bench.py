@@ -19,3 +19,27 @@ def test_start_up_measures_the_example_scenes_and_not_a_calibration_file():
     names = {f"{p.parent.name}/{p.name}" for p in example_scenes()}
     assert "poiseuille/scene.toml" in names and "rock_fracture/brazilian.toml" in names
     assert "rock_fracture/calibrate.toml" not in names
+
+
+def test_scene_benchmark_splits_a_step_and_builds_a_box_of_the_same_components(tmp_path):
+    """quanta bench scenes on a coupled gas scene (zones, boundary particles, a held disc): every part of a step
+    is accounted for, and its box runs the scene's SPH components on the same particle count."""
+    from pathlib import Path
+
+    from quanta.bench.scenes import PARTS, _box, measure
+    from quanta.scene import load_scene
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder" / "body_frame.toml",
+                       overrides=["fluid.air.fill.spacing=0.016", "run.progress=false", "run.threads=1",
+                                  "run.adapt_threads=false"])
+    m = measure(scene, 0.5, 1, tmp_path / "run.h5", warm=0.2)
+    assert m["rate"] > 0 and m["steps"] >= 1 and set(m["shares"]) == set(PARTS)
+    assert abs(sum(m["shares"].values()) - 1.0) < 1e-9 and m["shares"]["zones"] > 0 and m["shares"]["coupling"] > 0
+    assert m["memory"] > 0
+    box = _box(m["sim"], m["particles"], 1)
+    used = {(c["role"], c["name"]) for c in m["sim"].components_used()}
+    box_m = measure(box, 0.3, 1, None, warm=0.1)
+    box_used = {(c["role"], c["name"]) for c in box_m["sim"].components_used()}
+    sph_roles = {"kernel", "density", "eos", "energy", "viscosity", "heat", "smoothing_length", "pressure_gradient"}
+    assert {c for c in used if c[0] in sph_roles} == {c for c in box_used if c[0] in sph_roles}
+    assert abs(box_m["particles"] / m["particles"] - 1) < 0.05 and box_m["shares"]["zones"] == 0

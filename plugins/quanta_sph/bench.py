@@ -158,6 +158,39 @@ def lattice_stability(n: int = 400, threads: int | None = None, steps: int | Non
             yield f"{kernel:>13} {hdx:5.2f} {half[1]:15.3e} {vmax:11.3e} {ratio:9.3g}  {verdict}"
 
 
+def same_components_box(ph, particles: int) -> dict:
+    """The scene's SPH components (its ``[sph]`` table and body force as given) on about ``particles`` particles of
+    its fluids (side by side in strips, in proportion to their particle counts) at its spacing in a doubly
+    periodic square, stirred by a Taylor-Green field of 5 % of the fastest sound speed; no walls, zones or
+    coupling: ``quanta bench scenes`` measures a scene against it (:meth:`quanta.phase.Phase.benchmark_box`)."""
+    import copy
+
+    raw = ph.scene.raw
+    dx = float(ph.cfg.spacing)
+    side = max(8, int(round(math.sqrt(max(particles, 1)))))
+    L = side * dx
+    counts = np.bincount(ph.store["set"][ph.store["kind"] == 0], minlength=len(ph.store.sets))
+    fluid_counts = [int(counts[s.index]) for s in ph.store.sets if s.kind == "fluid"][:len(ph.cfg.fluids)]
+    total = max(sum(fluid_counts), 1)
+    u = 0.05 * float(max(ph.c0))
+    fluids, x0 = [], 0.0
+    for k, (entry, count) in enumerate(zip(raw["fluid"], fluid_counts)):
+        cols = side - int(round(x0 / dx)) if k == len(fluid_counts) - 1 else max(1, int(round(side * count / total)))
+        x1 = x0 + cols * dx
+        f = {key: copy.deepcopy(value) for key, value in entry.items() if key not in ("fill", "velocity", "pressure")}
+        f["fill"] = {"rectangle": [[x0, x1], [0.0, L]], "spacing": dx}
+        f["velocity"] = [f"{u!r} * sin(2 * pi * x / {L!r}) * cos(2 * pi * y / {L!r})",
+                         f"-{u!r} * cos(2 * pi * x / {L!r}) * sin(2 * pi * y / {L!r})"]
+        fluids.append(f)
+        x0 = x1
+    data = {"run": {"end_time": 100.0, "progress": False},
+            "domain": {"box": [[0.0, L], [0.0, L]], "periodic": ["x", "y"]},
+            "sph": copy.deepcopy(raw["sph"]), "fluid": fluids}
+    if "body_force" in raw:
+        data["body_force"] = copy.deepcopy(raw["body_force"])
+    return data
+
+
 BENCHMARKS = {
     "sph-lattice-stability": Benchmark(
         "square lattice at rest under a uniform pressure: growth of the largest speed per kernel and h/dx", lattice_stability),

@@ -9,6 +9,7 @@ import time
 import types
 from contextlib import contextmanager
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterable
 
 
@@ -113,3 +114,29 @@ def busy(k: int):
             p.kill()
         for p in procs:
             p.wait()
+
+
+#: the repository root: the scenes measured by default are its examples/*/*.toml
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def example_scenes() -> list[Path]:
+    """The examples' scene files (a calibration file, with its ``[[test]]`` tables, is not a scene)."""
+    import tomllib
+
+    def is_scene(p: Path) -> bool:
+        try:
+            return "test" not in tomllib.loads(p.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return True  # let the run say what is wrong with it
+
+    return sorted(p for p in (ROOT / "examples").glob("*/*.toml") if p.name != "pyproject.toml"
+                  and "third_party" not in p.parent.name and is_scene(p))
+
+
+def core_benchmarks() -> dict:
+    """The benchmarks of quanta's core (the registry adds the plugins' ones)."""
+    from .scenes import BENCHMARK as scenes
+    from .startup import BENCHMARK as start_up
+
+    return {"start-up": start_up, "scenes": scenes}

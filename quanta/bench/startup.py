@@ -19,25 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import Benchmark
-
-#: the repository root: the scenes measured by default are its examples/*/*.toml
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def example_scenes() -> list[Path]:
-    """The examples' scene files (a calibration file, with its ``[[test]]`` tables, is not a scene)."""
-    import tomllib
-
-    def is_scene(p: Path) -> bool:
-        try:
-            return "test" not in tomllib.loads(p.read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return True  # let the run say what is wrong with it
-
-    return sorted(p for p in (ROOT / "examples").glob("*/*.toml") if p.name != "pyproject.toml"
-                  and "third_party" not in p.parent.name and is_scene(p))
-
+from . import ROOT, Benchmark, example_scenes
 
 def _one(scene: Path, cache: str, out: Path, threads: int | None) -> tuple[float, float | None, str, str]:
     env = {**os.environ, "QUANTA_CACHE_DIR": cache}
@@ -92,5 +74,6 @@ def start_up(n: int | None = None, threads: int | None = None, steps: int | None
 
 
 #: the benchmarks of quanta's core (the registry adds the plugins' ones)
-BENCHMARKS_CORE = {"start-up": Benchmark("seconds to the first step from an empty compile cache and from a filled "
-                                         "one, per example scene (a fresh process each)", start_up)}
+#: the benchmarks of quanta's core (the registry adds the plugins' ones)
+BENCHMARK = Benchmark("seconds to the first step from an empty compile cache and from a filled one, per example "
+                      "scene (a fresh process each)", start_up)
