@@ -323,7 +323,8 @@ def plot(run_file, field, frame, output):
               help="run it again beside K CPU-bound processes: as quanta runs (threads adapting), with the threads "
                    "pinned, and with 1 thread")
 @click.option("--scene", "scenes", multiple=True, type=click.Path(dir_okay=False),
-              help="a scene file to measure instead of every example (repeatable; scenes, start-up)")
+              help="a scene file (or for scenes a run file, measured from its checkpoint on) to measure instead of "
+                   "every example (repeatable; scenes, start-up)")
 @click.option("--seconds", type=float, default=None, help="wall time each scene is measured for (scenes; default 10)")
 def bench(name, n, threads, steps, busy, scenes, seconds):
     """Run benchmark NAME and print its figures (no name: list benchmarks)."""

@@ -1,10 +1,12 @@
 """``quanta bench scenes``: each example scene (or the scenes given) run as ``quanta run`` runs it, for a fixed
 wall time after a warm-up, on 1 and 2 threads (pinned), against the same components in a periodic box.
+A run file given (``--scene RUN.h5``) is measured where its checkpoint left it (a developed flow: a wake
+whose h has spread), on a copy.
 
 Per scene and thread count it prints: the particles (all phases), particle-steps/s over the timed window,
 the share of each part of a step (the plan's stages grouped: pair passes, neighbour search, zones,
-coupling, the sub-cycled solid, other stages; the output: frames, history, checkpoints, events; Python
-between stages: the loop's own time, what the step choice, checks and progress cost), memory per particle
+coupling, the sub-cycled solid, other stages - with the step-size choice and the blow-up checks; the
+output: frames, history, checkpoints, events; between: the rest, the loop's own Python), memory per particle
 (the arrays the phases hold), and the rate against the "same-components box": the scene's SPH components
 on the same particle count in a doubly periodic box at uniform resolution
 (:meth:`quanta.phase.Phase.benchmark_box`), measured the same way, in the same process, right after.
@@ -17,6 +19,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..triggers import Trigger
 from . import Benchmark, example_scenes, held_bytes
 
 #: the parts a step's time is split into, in print order
@@ -40,6 +43,25 @@ def part_of(stage) -> str:
     return "other stages"
 
 
+class _EveryPass(Trigger):
+    """Due at every pass of the run loop (a step, or a batch of a lone solid's steps), without cutting a step or
+    a batch short as a trigger of every step would."""
+
+    def due(self, step, time):
+        return True
+
+
+def _timed(fn, part: str, totals: dict):
+    """``fn`` with its wall time added to ``totals[part]``."""
+    def timed(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            totals[part] = totals.get(part, 0.0) + time.perf_counter() - t0
+    return timed
+
+
 @contextmanager
 def _timed_output(totals: dict):
     """Time what the run spends writing (frames, history, events, checkpoints) into ``totals["output"]``."""
@@ -49,17 +71,8 @@ def _timed_output(totals: dict):
     patched = [(RunWriter, name) for name in ("write_frame", "write_history", "event")] + [(checkpoint, "write")]
     saved = [(obj, name, getattr(obj, name)) for obj, name in patched]
 
-    def wrap(fn):
-        def timed(*args, **kwargs):
-            t0 = time.perf_counter()
-            try:
-                return fn(*args, **kwargs)
-            finally:
-                totals["output"] = totals.get("output", 0.0) + time.perf_counter() - t0
-        return timed
-
     for obj, name, fn in saved:
-        setattr(obj, name, wrap(fn))
+        setattr(obj, name, _timed(fn, "output", totals))
     try:
         yield
     finally:
@@ -67,27 +80,26 @@ def _timed_output(totals: dict):
             setattr(obj, name, fn)
 
 
-def measure(scene, seconds: float, threads: int, output: Path | None, warm: float = 1.0) -> dict:
-    """Run ``scene`` (a :class:`quanta.scene.Scene`) with ``threads`` threads for ``seconds`` of wall time after
-    ``warm`` seconds (and at least 3 steps) of warm-up; returns its particles, rate, shares and memory."""
+def measure(scene, seconds: float, threads: int, output: Path | None, warm: float = 1.0, resume=None) -> dict:
+    """Run ``scene`` (a :class:`quanta.scene.Scene`, or with ``resume`` = (simulation, checkpoint) of ``output``,
+    a run going on) for ``seconds`` of wall time after ``warm`` seconds (and at least 3 steps) of warm-up;
+    returns its particles, rate, shares and memory."""
     from ..simulation import Simulation
     from ..throughput import particles
-    from ..triggers import EverySteps
 
-    sim = Simulation(scene)
+    sim, state = resume if resume is not None else (Simulation(scene), None)
     totals: dict[str, float] = {}
     clock = {"t0": None, "start": None, "steps0": 0, "psteps": 0.0, "stop": None}
 
     def stage_timer(stage):
-        fn, part = stage.run, part_of(stage)
-
-        def timed(dt):
-            t0 = time.perf_counter()
-            fn(dt)
-            totals[part] = totals.get(part, 0.0) + time.perf_counter() - t0
-        return timed
+        return _timed(stage.run, part_of(stage), totals)
 
     sim._runnable = [stage_timer(s) for s in sim.plan.stages if s.run is not None]
+    sim.choose_step = _timed(sim.choose_step, "other stages", totals)   # the step size: compiled reductions
+    for ph in sim.phases:                                                   # and the blow-up checks
+        ph.check = _timed(ph.check, "other stages", totals)
+    if sim._batch:  # a lone solid steps in compiled batches: its whole time is the solid's
+        sim._batch = [_timed(b, "solid", totals) for b in sim._batch]
     n_now = [particles(sim)]
 
     def tick(s):
@@ -98,16 +110,18 @@ def measure(scene, seconds: float, threads: int, output: Path | None, warm: floa
         if clock["start"] is None:
             if now - clock["t0"] >= warm and s.step >= 3:  # warmed up: the window starts here
                 totals.clear()
-                clock["start"], clock["steps0"] = now, s.step
+                clock["start"], clock["steps0"], clock["last"] = now, s.step, s.step
             return
-        clock["psteps"] += n_now[0]
-        n_now[0] = particles(s) if s.step % 50 == 0 else n_now[0]
+        clock["psteps"] += n_now[0] * (s.step - clock["last"])   # (a batch is many steps)
+        if s.step // 50 > clock["last"] // 50:
+            n_now[0] = particles(s)
+        clock["last"] = s.step
         if now - clock["start"] >= seconds:
             clock["stop"], clock["totals"] = now, dict(totals)  # (not the last frame the stop writes)
             s._stop = True
 
     with _timed_output(totals):
-        result = sim.run(output=output, progress=False, observers=[(EverySteps(1), tick)])
+        result = sim.run(output=output, progress=False, observers=[(_EveryPass(), tick)], resume=state)
     stop = clock["stop"] or time.perf_counter()
     if clock["start"] is None:
         return {"particles": particles(sim), "steps": sim.step, "rate": None, "shares": {}, "memory": None,
@@ -139,6 +153,18 @@ def _box(sim, particles: int, threads: int):
     return None
 
 
+def _resumed(run_file: Path, copy: Path, overrides: list[str]):
+    """(simulation, checkpoint) of a copy of ``run_file`` and its checkpoint, to go on for as long as it is timed."""
+    import shutil
+
+    from .. import checkpoint
+
+    shutil.copyfile(run_file, copy)
+    shutil.copyfile(checkpoint.checkpoint_path(run_file), checkpoint.checkpoint_path(copy))
+    far = 2.0 * checkpoint.read(checkpoint.checkpoint_path(copy))["sim"]["time"] + 1e-9
+    return checkpoint.prepare(copy, overrides + [f"run.end_time={far!r}"])
+
+
 def _line(name, threads, m, box_rate) -> str:
     if m["rate"] is None:
         return f"{name:<34} {threads:>2}  {m['status']}"
@@ -167,9 +193,13 @@ def bench_scenes(n=None, threads=None, steps=None, scenes=None, seconds: float =
             name = f"{path.parent.name}/{path.name}"
             for t in counts:
                 over = ["run.progress=false", f"run.threads={t}", "run.adapt_threads=false"]
+                out = Path(tmp) / f"run{k}_{t}.h5"
                 try:
-                    scene = load_scene(path, overrides=over)
-                    m = measure(scene, seconds, t, Path(tmp) / f"run{k}_{t}.h5")
+                    if path.suffix == ".h5":  # a run file: its run goes on from its checkpoint (a copy of both)
+                        resume = _resumed(path, out, over)
+                        m = measure(None, seconds, t, out, resume=resume)
+                    else:
+                        m = measure(load_scene(path, overrides=over), seconds, t, out)
                     box = _box(m["sim"], m["particles"], t) if m["rate"] else None
                     box_rate = measure(box, seconds / 2, t, None)["rate"] if box is not None else None
                 except QuantaError as exc:
