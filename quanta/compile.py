@@ -102,3 +102,196 @@ def compile_module(source: str, depends_on=(), prefix: str = "quanta_gen") -> Mo
     spec.loader.exec_module(module)
     _loaded[name] = module
     return module
+
+
+# -- parallel loops compiled in the background ------------------------------------------------------
+#
+# numba's parallel loops cost most of a cold start: a generated SPH pass compiles in 1.5-2 s with
+# ``parallel=True`` and in 0.5-0.8 s without (the parfor lowering builds and optimises a gufunc around
+# the body).  A scene whose parallel loops are not yet in the cache therefore takes its first steps with
+# a serial copy of the same source, while another process compiles the parallel module for the argument
+# types the serial one was called with; the run switches when that process is done.  The serial and
+# parallel loops give the same bits (no loop sums across particles; ``tests/test_compile.py``), so the
+# switch, wherever it falls, changes nothing in the results.
+
+#: how :class:`Loops` compile: ``auto`` (serial first, the parallel loops compiled in the background
+#: when not in the cache), ``parallel`` (compiled in the process, before the first step), ``serial``
+LOOPS_MODES = ("auto", "parallel", "serial")
+_mode_override: list[str | None] = [None]
+
+
+def loops_mode() -> str:
+    """The mode :class:`Loops` compile in: :func:`loops_mode_set`'s, else ``$QUANTA_LOOPS``, else auto."""
+    from .errors import QuantaError
+
+    mode = _mode_override[0] or os.environ.get("QUANTA_LOOPS", "auto")
+    if mode not in LOOPS_MODES:
+        raise QuantaError(f"QUANTA_LOOPS={mode!r}: use one of {', '.join(LOOPS_MODES)}")
+    return mode
+
+
+class loops_mode_set:
+    """``with loops_mode_set("parallel"): ...``: the mode for the :class:`Loops` made inside (benchmarks,
+    which must time the parallel loops from their first step, and tests)."""
+
+    def __init__(self, mode: str):
+        if mode not in LOOPS_MODES:
+            raise ValueError(f"loops mode {mode!r}: use one of {LOOPS_MODES}")
+        self.mode = mode
+
+    def __enter__(self):
+        self._old = _mode_override[0]
+        _mode_override[0] = self.mode
+        return self
+
+    def __exit__(self, *exc):
+        _mode_override[0] = self._old
+
+
+def serial_source(source: str) -> str:
+    """``source`` with its ``parallel=True`` loops compiled serially (``prange`` is then ``range``)."""
+    return source.replace("parallel=True", "parallel=False")
+
+
+def _marker(module: ModuleType) -> Path:
+    """The file saying that ``module``'s parallel loops were compiled into the cache by a background process."""
+    path = Path(getattr(module, "__file__", "") or module.__name__)
+    stamp = f"{path.stat().st_mtime_ns}" if path.exists() else "0"
+    return _cache_root() / f"{module.__name__}.{stamp}.parallel-ready"
+
+
+class Loops:
+    """The compiled loops of one module, as its parallel form and a serial copy; ``module`` is the one to
+    call.  ``parallel``: the module itself; ``serial``: a function returning its serial copy (made only
+    when needed).  In mode ``auto`` the serial copy is used until :class:`Background` has compiled the
+    parallel loops in another process, unless an earlier run did that already."""
+
+    def __init__(self, parallel: ModuleType, serial):
+        self.parallel = parallel
+        self._serial = serial
+        mode = loops_mode()
+        #: run serially until :class:`Background` has the parallel loops compiled
+        self.pending = mode == "auto" and not _marker(parallel).exists()
+        self.module = serial() if self.pending or mode == "serial" else parallel
+
+    @classmethod
+    def generated(cls, source: str, depends_on=(), prefix: str = "quanta_gen") -> "Loops":
+        """:func:`compile_module` of ``source``, and of its serial copy when that is used."""
+        parallel = compile_module(source, depends_on, prefix)
+        return cls(parallel, lambda: compile_module(serial_source(source), depends_on, prefix + "_serial"))
+
+    @property
+    def serial(self) -> bool:
+        return self.module is not self.parallel
+
+    def signatures(self) -> list[tuple[str, tuple]]:
+        """(function name, argument types) of every compiled loop the serial copy has been called with."""
+        from numba.core.registry import CPUDispatcher
+
+        return [(name, tuple(sig)) for name, f in vars(self.module).items() if isinstance(f, CPUDispatcher)
+                for sig in f.signatures]
+
+    def switch(self) -> None:
+        self.module = self.parallel
+        self.pending = False
+
+
+def _module_source(module: ModuleType) -> tuple[str, str | None]:
+    """(name, file) a fresh process imports ``module`` by: generated modules by their file."""
+    name = module.__name__
+    return name, (module.__file__ if name in _loaded else None)
+
+
+class Background:
+    """One process compiling the parallel loops of the pending ones of ``loops`` (those running serially
+    until then), for the argument types their serial copies were called with; :meth:`poll` switches them
+    when it is done, :meth:`stop` ends it (a run that ends first leaves the parallel loops to a later run)."""
+
+    def __init__(self, loops=()):
+        self.proc = None
+        self.loops: list[Loops] = [lp for lp in loops if lp.pending]
+        self.started = None
+        self._dir = None
+
+    def start(self) -> str | None:
+        """Start the process if any loops run serially and have been called; returns a note, or None."""
+        import pickle
+        import subprocess
+        import time
+
+        jobs = []
+        self.loops = [lp for lp in self.loops if lp.signatures()]  # the loops never called stay serial
+        for lp in self.loops:
+            name, path = _module_source(lp.parallel)
+            jobs.append((name, path, lp.signatures(), str(_marker(lp.parallel))))
+        if not jobs:
+            return None
+        self._dir = tempfile.mkdtemp(prefix="quanta-compile-")
+        job = os.path.join(self._dir, "job.pkl")
+        with open(job, "wb") as fh:
+            pickle.dump(jobs, fh)
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+        self._log = open(os.path.join(self._dir, "log.txt"), "w+")
+        self.proc = subprocess.Popen([sys.executable, "-c", "import sys; from quanta.compile import _compile_jobs; "
+                                      "_compile_jobs(sys.argv[1])", job], env=env, stdin=subprocess.DEVNULL,
+                                     stdout=self._log, stderr=subprocess.STDOUT)
+        self.started = time.perf_counter()
+        n = sum(len(j[2]) for j in jobs)
+        return f"compiling {n} parallel loops in a background process (the first steps run serially)"
+
+    def poll(self) -> str | None:
+        """Switch to the parallel loops if the process has finished; returns a note when it has."""
+        import time
+
+        if self.proc is None or self.proc.poll() is None:
+            return None
+        rc, self.proc = self.proc.returncode, None
+        took = time.perf_counter() - self.started
+        if rc == 0:
+            for lp in self.loops:
+                lp.switch()
+            note = f"parallel loops compiled in the background in {took:.1f} s: switched to them"
+        else:
+            self._log.seek(0)
+            tail = self._log.read().strip().splitlines()[-1:] or [f"exit {rc}"]
+            note = f"the background compile of the parallel loops failed ({tail[0]}): the run goes on serially"
+        self._cleanup()
+        return note
+
+    def stop(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        self.proc = None
+        self._cleanup()
+
+    def _cleanup(self):
+        import shutil
+
+        if self._dir is not None:
+            self._log.close()
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
+
+
+def _compile_jobs(job: str) -> None:
+    """The background process: compile each listed loop for its argument types into numba's cache, then
+    write the module's marker."""
+    import pickle
+
+    with open(job, "rb") as fh:
+        jobs = pickle.load(fh)
+    for name, path, sigs, marker in jobs:
+        if path is None:
+            module = importlib.import_module(name)
+        else:
+            spec = importlib.util.spec_from_file_location(name, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[name] = module
+            spec.loader.exec_module(module)
+        for fname, sig in sigs:
+            getattr(module, fname).compile(sig)
+        os.makedirs(os.path.dirname(marker), exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(marker), suffix=".tmp")
+        os.close(fd)
+        os.replace(tmp, marker)

@@ -196,6 +196,11 @@ class Phase(abc.ABC):
         """What the set-up did that a user should know (genesis, bonds installed, particles removed)."""
         return []
 
+    def compiled_loops(self) -> list:
+        """The :class:`quanta.compile.Loops` this phase calls (a run compiles their parallel form in the
+        background while they run serially)."""
+        return []
+
     def perturb_positions(self, scale: float, rng: np.random.Generator) -> int:
         """Move each free particle, before the run, by a displacement drawn uniformly from the square of half-side
         ``scale`` x its size (the smoothing length of a fluid particle, the radius of a disc): ``[run].perturb_positions``,

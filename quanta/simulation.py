@@ -367,6 +367,7 @@ class Simulation:
         from . import checkpoint as ckpt
         from .io import RunWriter
 
+        from .compile import Background
         from .threads import Governor
 
         run_cfg = self.scene.core.run
@@ -429,12 +430,17 @@ class Simulation:
         refused = False
         first = (None, 0)
         old_handler = self._install_sigint()
+        background = Background([lp for ph in self.phases for lp in ph.compiled_loops()])
         try:
             t_prep = _time.perf_counter()
             bar.note("preparing the compiled loops (the first run of a set of components compiles them, up to a "
                      "minute or two; later runs load them from the cache)")
             for ph in self.phases:
                 ph.prime()
+            if governor.most > 1:  # one thread: the serial loops are the loops
+                note = background.start()
+                if note:
+                    bar.note(note)
             if resume is None:
                 self.check_step()
                 self._save_good()
@@ -456,6 +462,11 @@ class Simulation:
                     break
                 target = min(end, clock.next_time(self.time))
                 dt = self._advance(target, clock, max_steps)
+                note = background.poll()
+                if note:  # the log's, not the run file's: the results are the same bits either way
+                    bar.note(f"{note} (step {self.step}, t = {self.time:.6g} s)")
+                    if t_prep is None:  # a run's throughput counts from its parallel loops on
+                        first = (_time.perf_counter() - wall0, self.step)
                 if governor.check():
                     _, n, others = governor.changes[-1]
                     bar.log(f"threads: {n} of {governor.most} (other processes used {others:.1f} of "
@@ -505,6 +516,7 @@ class Simulation:
                              "is the last frame")
             raise
         finally:
+            background.stop()
             self._restore_sigint(old_handler)
             bar.close(self.time, self.step)
             if writer:

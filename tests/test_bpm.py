@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from quanta.compile import loops_mode_set
 from quanta.errors import SceneError
 from quanta.scene import Scene, load_scene
 from quanta.simulation import Simulation
@@ -102,8 +103,9 @@ def _final_state(scene: dict, serial: bool, monkeypatch) -> dict:
     import quanta_bpm.assembly as assembly
 
     monkeypatch.setattr(assembly, "SERIAL_BELOW", 10**9 if serial else 0)
-    sim = Simulation(Scene.from_dict(scene))
-    sim.run(progress=False)
+    with loops_mode_set("serial" if serial else "parallel"):
+        sim = Simulation(Scene.from_dict(scene))
+        sim.run(progress=False)
     asm = sim.phases[0].asm
     assert (asm.k is assembly.K) != serial
     return {"x": asm.x, "v": asm.v, "th": asm.th, "om": asm.om, "F": asm.F, "cj": asm.cj, "cs": asm.cs,

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from quanta import threads
+from quanta.compile import loops_mode_set
 from quanta.scene import Scene
 from quanta.simulation import Simulation
 
@@ -122,8 +123,9 @@ def test_a_run_whose_threads_change_writes_the_same_numbers(tmp_path, monkeypatc
             self.usable = 2
 
     monkeypatch.setattr(threads, "Governor", Flipping)
-    sim = Simulation(scene)
-    sim.run(output=tmp_path / "flip.h5")
+    with loops_mode_set("parallel"):  # the parallel loops from the first step (not a serial start)
+        sim = Simulation(scene)
+        sim.run(output=tmp_path / "flip.h5")
     assert len(sim.thread_changes) > 5 and {n for _, n, _ in sim.thread_changes} == {1, 2}
     a, b = _frames(tmp_path / "one.h5"), _frames(tmp_path / "flip.h5")
     assert a.keys() == b.keys() and "water/x" in a

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 import quanta.neighbors
-from quanta.compile import compile_module
+from quanta.compile import Loops, compile_module
 from quanta.neighbors import CellGrid
 
 from . import kernels as K
@@ -96,11 +96,18 @@ class Assembly:
         serial: step with the serial copy of the kernels (default: below :data:`SERIAL_BELOW` discs).
     """
 
+    @property
+    def k(self):
+        return self._k if self.loops is None else self.loops.module
+
     def __init__(self, x, r, m, inertia, box, kn, ks, mu, cell=None, serial: bool | None = None):
         n = x.shape[0]
         self.n = n
-        #: the compiled loops: :mod:`quanta_bpm.kernels` or its serial copy (same source, same results)
-        self.k = kernels_for(n, serial)
+        #: the compiled loops (:attr:`k`): :mod:`quanta_bpm.kernels` or its serial copy (same source, same
+        #: results); a large assembly whose parallel loops are not yet cached starts on the serial copy
+        #: (:class:`quanta.compile.Loops`)
+        self.loops = Loops(K, serial_kernels) if serial is None and n >= SERIAL_BELOW else None
+        self._k = kernels_for(n, serial) if self.loops is None else None
         self.x = np.ascontiguousarray(x, np.float64)
         self.r = np.ascontiguousarray(r, np.float64)
         self.m = np.ascontiguousarray(m, np.float64)

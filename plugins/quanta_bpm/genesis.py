@@ -148,7 +148,7 @@ class PotyondyCundall(Component):
     cache_packing = True
 
     def generate(self, thickness=1.0, density=2650.0, contact=(1e9, 1e9)) -> Packing:
-        from .assembly import Assembly, touching_pairs
+        from .assembly import SERIAL_BELOW, Assembly, touching_pairs
         from .components import disc_mass
 
         p = self.params
@@ -167,7 +167,8 @@ class PotyondyCundall(Component):
         pad = 0.5 * max(x1 - x0, y1 - y0)
         m, inertia = disc_mass(r_full, density, thickness)
         asm = Assembly(x, 0.5 * r_full, m, inertia, [[x0 - pad, x1 + pad], [y0 - pad, y1 + pad]], kn, ks, 0.0,
-                       cell=2.1 * float(r_full.max()))  # cells for the full-size discs
+                       cell=2.1 * float(r_full.max()),  # cells for the full-size discs
+                       serial=n < SERIAL_BELOW)  # not Loops' serial start: a packing is made before the run
         asm.set_walls([[x0, y0], [x1, y0], [x0, y0], [x0, y1]], [[1, 0], [-1, 0], [0, 1], [0, -1]],
                       np.full(4, kn), np.zeros((4, 2)))
         asm.set_damping(0.7, 0.0)

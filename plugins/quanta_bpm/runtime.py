@@ -233,6 +233,9 @@ class BPMRuntime(Phase):
             used.append(("damping", self.damping.name))
         return sorted(set(used), key=used.index)
 
+    def compiled_loops(self):
+        return [self.asm.loops] if self.asm.loops is not None else []
+
     # -- loop interface ---------------------------------------------------------------
     def prime(self):
         self._apply_held()

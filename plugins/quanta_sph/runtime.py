@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from quanta.compile import compile_module
+from quanta.compile import Loops
 from quanta.errors import SimulationError
 from quanta.neighbors import CellGrid, GridTooLarge, neighbour_cell
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
@@ -235,7 +235,7 @@ class SPHRuntime(Phase):
                                 variable_h=self.smoothing is not None, pressure_gradient=self.pressure_gradient,
                                 diffusion=self.diffusion, zones=bool(cfg.zones), materials=len(fluids))
         self.source = source
-        self.mod = compile_module(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
+        self.loops = Loops.generated(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
         self.leaving = cfg.table.leaving
         self.deleted = np.zeros(len(st.sets), np.int64)  # particles deleted per set (leaving = "delete")
@@ -612,6 +612,15 @@ class SPHRuntime(Phase):
         if self.viscosity is not None:
             out["viscosity"] = f"viscosity: {self.viscosity.name}"
         return out
+
+    def compiled_loops(self):
+        return [self.loops]
+
+    @property
+    def mod(self):
+        """The generated loops' module now called: its serial copy until the parallel one is compiled
+        (:class:`quanta.compile.Loops`)."""
+        return self.loops.module
 
     def components_used(self):
         used = [("phase", "sph"), ("kernel", self.kernel.name), ("density", self.density.name), ("eos", self.eos.name),

@@ -19,7 +19,10 @@ class Benchmark:
     run: Callable[..., Iterable[str]]
 
     def __call__(self, **options) -> Iterable[str]:
-        return self.run(**options)
+        from ..compile import loops_mode_set
+
+        with loops_mode_set("parallel"):  # a benchmark times the parallel loops from its first step
+            yield from self.run(**options)
 
 
 class StageTimer:

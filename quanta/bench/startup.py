@@ -74,6 +74,5 @@ def start_up(n: int | None = None, threads: int | None = None, steps: int | None
 
 
 #: the benchmarks of quanta's core (the registry adds the plugins' ones)
-#: the benchmarks of quanta's core (the registry adds the plugins' ones)
 BENCHMARK = Benchmark("seconds to the first step from an empty compile cache and from a filled one, per example "
                       "scene (a fresh process each)", start_up)
