@@ -188,8 +188,9 @@ class Loops:
         """(function name, argument types) of every compiled loop the serial copy has been called with."""
         from numba.core.registry import CPUDispatcher
 
-        return [(name, tuple(sig)) for name, f in vars(self.module).items() if isinstance(f, CPUDispatcher)
-                for sig in f.signatures]
+        own = self.module.__name__  # not the compiled functions it imports (cached by their own modules)
+        return [(name, tuple(sig)) for name, f in vars(self.module).items()
+                if isinstance(f, CPUDispatcher) and f.py_func.__module__ == own for sig in f.signatures]
 
     def switch(self) -> None:
         self.module = self.parallel
