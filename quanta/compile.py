@@ -234,7 +234,8 @@ class Background:
         env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
         self._log = open(os.path.join(self._dir, "log.txt"), "w+")
         self.proc = subprocess.Popen([sys.executable, "-c", "import sys; from quanta.compile import _compile_jobs; "
-                                      "_compile_jobs(sys.argv[1])", job], env=env, stdin=subprocess.DEVNULL,
+                                      "_compile_jobs(sys.argv[1], int(sys.argv[2]))", job, str(os.getpid())],
+                                     env=env, stdin=subprocess.DEVNULL,
                                      stdout=self._log, stderr=subprocess.STDOUT)
         self.started = time.perf_counter()
         n = sum(len(j[2]) for j in jobs)
@@ -275,11 +276,27 @@ class Background:
             self._dir = None
 
 
-def _compile_jobs(job: str) -> None:
+def _die_with(parent: int) -> None:
+    """End this process when ``parent`` ends, even by ``kill -9`` (Linux: the kernel's parent-death signal;
+    elsewhere :func:`_compile_jobs` looks before each loop)."""
+    import signal
+
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:  # it ended before the signal was asked for
+        os._exit(1)
+
+
+def _compile_jobs(job: str, parent: int) -> None:
     """The background process: compile each listed loop for its argument types into numba's cache, then
-    write the module's marker."""
+    write the module's marker; it ends with the run that started it."""
     import pickle
 
+    _die_with(parent)
     with open(job, "rb") as fh:
         jobs = pickle.load(fh)
     for name, path, sigs, marker in jobs:
@@ -291,6 +308,8 @@ def _compile_jobs(job: str) -> None:
             sys.modules[name] = module
             spec.loader.exec_module(module)
         for fname, sig in sigs:
+            if os.getppid() != parent:
+                os._exit(1)
             getattr(module, fname).compile(sig)
         os.makedirs(os.path.dirname(marker), exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=os.path.dirname(marker), suffix=".tmp")

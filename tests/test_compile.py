@@ -94,3 +94,34 @@ def test_bad_loops_mode_is_a_clear_error(monkeypatch):
     monkeypatch.setenv("QUANTA_LOOPS", "fast")
     with pytest.raises(QuantaError, match="QUANTA_LOOPS='fast': use one of auto, parallel, serial"):
         Loops.generated(PAR.format(k=6.0), prefix="bad")
+
+
+def test_the_background_compile_ends_with_the_run_that_started_it():
+    """A run killed by SIGKILL cannot stop its background compile: the kernel does (parent-death signal,
+    asked for by the compile process first thing)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    child = ("import os, sys, time\nfrom quanta.compile import _die_with\n_die_with(int(sys.argv[1]))\n"
+             "print('ready', flush=True)\ntime.sleep(60)\n")
+    parent = ("import os, subprocess, sys, time\n"
+              f"p = subprocess.Popen([sys.executable, '-c', {child!r}, str(os.getpid())], stdout=subprocess.PIPE, "
+              "text=True)\nassert p.stdout.readline().strip() == 'ready'\nprint(p.pid, flush=True)\ntime.sleep(60)\n")
+    run = subprocess.Popen([sys.executable, "-c", parent], stdout=subprocess.PIPE, text=True)
+    worker = int(run.stdout.readline())
+    run.send_signal(signal.SIGKILL)
+    run.wait()
+    for _ in range(100):
+        try:
+            with open(f"/proc/{worker}/stat") as fh:  # a zombie not yet reaped by init has ended too
+                if fh.read().split(")")[-1].split()[0] == "Z":
+                    break
+        except FileNotFoundError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(worker, signal.SIGKILL)
+        raise AssertionError(f"background compile {worker} outlived its run")
