@@ -43,3 +43,16 @@ def test_scene_benchmark_splits_a_step_and_builds_a_box_of_the_same_components(t
     sph_roles = {"kernel", "density", "eos", "energy", "viscosity", "heat", "smoothing_length", "pressure_gradient"}
     assert {c for c in used if c[0] in sph_roles} == {c for c in box_used if c[0] in sph_roles}
     assert abs(box_m["particles"] / m["particles"] - 1) < 0.05 and box_m["shares"]["zones"] == 0
+
+
+def test_scaling_measures_the_box_and_the_lock_exchange_at_each_size():
+    """quanta bench sph-scaling: each size is run (here 10^4 only, briefly), its particle count near the size
+    asked for, the cost per particle-step and the memory per particle printed."""
+    from quanta_sph.bench import scaling
+
+    lines = list(scaling(n=10_000, threads=1, seconds=0.3))
+    rows = [ln.split() for ln in lines[2:]]
+    assert [r[0] for r in rows] == ["periodic", "lock"], lines
+    for r in rows:
+        particles, ns, vs = int(r[2].replace(",", "")), float(r[4]), float(r[5])
+        assert 8_000 < particles < 16_000 and ns > 0 and vs == 1.0, lines

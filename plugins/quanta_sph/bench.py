@@ -191,9 +191,63 @@ def same_components_box(ph, particles: int) -> dict:
     return data
 
 
+#: the lock exchange: its tank (0.76 x 0.16 m, the gate at 0.38 m) takes spacings 0.02 m / m for whole m
+#: (8: its own 2.5 mm), with 304 m^2 fluid particles
+_LOCK = "lock_exchange/scene.toml"
+
+
+def scaling(n: int | None = None, threads: int | None = None, steps: int | None = None, seconds: float = 6.0):
+    """Cost per particle-step from 10^4 to ``n`` (default 10^6) particles: the periodic box of
+    ``sph-throughput`` and the lock exchange (walls, two fluids) at the spacing that gives each count, each
+    measured as ``quanta run`` runs it (:func:`quanta.bench.scenes.measure`) for ``seconds`` of wall time."""
+    from quanta.bench import ROOT
+    from quanta.bench.scenes import measure
+    from quanta.errors import QuantaError
+    from quanta.scene import Scene, load_scene
+    from quanta.threads import most_threads
+
+    if steps is not None:
+        raise QuantaError("scaling measures each size for a fixed wall time; --steps does not apply (--seconds)")
+    largest = n or 1_000_000
+    sizes = [k for k in (10_000, 30_000, 100_000, 300_000, 1_000_000, 3_000_000) if k <= largest]
+    threads = most_threads(threads)
+    pinned = {"threads": threads, "adapt_threads": False, "progress": False}
+    yield (f"{threads} thread(s) pinned, each size {seconds:g} s of wall time after 1 s of warm-up; ns per "
+           "particle-step (and against the smallest in its row), arrays held per particle")
+    yield f"{'case':<16} {'particles':>10} {'steps':>6} {'ns/p-step':>10} {'vs least':>9} {'B/part':>7} {'set-up s':>8}"
+    lock_file = ROOT / "examples" / _LOCK
+    cases = [("periodic box", lambda k: Scene.from_dict(
+        {**periodic_box_scene(k), "run": {"end_time": 100.0, **pinned}}, source=f"<box of {k}>"))]
+    if lock_file.exists():
+        def lock(k):
+            dx = 0.02 / max(1, round(math.sqrt(k / 304)))
+            return load_scene(lock_file, overrides=[f"fluid.light.fill.spacing={dx!r}", f"fluid.heavy.fill.spacing={dx!r}",
+                                                    "run.end_time=100.0"] + [f"run.{a}={str(b).lower()}" for a, b in pinned.items()])
+        cases.append(("lock exchange", lock))
+    for label, make in cases:
+        rows = []
+        for k in sizes:
+            t0 = time.perf_counter()
+            scene = make(k)
+            m = measure(scene, seconds, threads, None)
+            setup = time.perf_counter() - t0 - m.get("wall", 0.0)
+            if m["rate"] is None:
+                yield f"{label:<16} {k:>10,}  {m['status']}"
+                continue
+            rows.append((m, setup))
+        least = min((1e9 / m["rate"] for m, _ in rows), default=None)
+        for m, setup in rows:
+            ns = 1e9 / m["rate"]
+            yield (f"{label:<16} {m['particles']:>10,} {m['steps']:>6} {ns:>10.1f} {ns / least:>9.2f} "
+                   f"{m['memory']:>7.0f} {setup:>8.1f}")
+
+
 BENCHMARKS = {
     "sph-lattice-stability": Benchmark(
         "square lattice at rest under a uniform pressure: growth of the largest speed per kernel and h/dx", lattice_stability),
+    "sph-scaling": Benchmark(
+        "cost per particle-step from 10^4 to 10^6 particles (--n: the largest): the periodic box and the lock "
+        "exchange, as quanta run runs them, and memory per particle", scaling),
     "sph-throughput": Benchmark(
         "SPH cycle (cubic spline, continuity, Tait, laminar) on a periodic box: particle-steps/s and time shares",
         sph_throughput),
