@@ -142,7 +142,10 @@ def run(scene, output, force, resume, overrides, progress, threads):
 @main.command()
 @click.argument("scene", type=click.Path(dir_okay=False))
 @_set_option
-def plan(scene, overrides):
+@click.option("--measure", "measure_s", type=click.FloatRange(min=0.0, min_open=True), default=None, metavar="SECONDS",
+              help="also run the scene for SECONDS of wall time (after compiling and 1 s of warm-up) and estimate "
+                   "the run time from the simulated time it covered")
+def plan(scene, overrides, measure_s):
     """Print the calculation cycle SCENE would run, each phase's step at t = 0, and what was left out and why."""
     from .scene import load_scene
     from .simulation import Simulation
@@ -163,6 +166,8 @@ def plan(scene, overrides):
     from .threads import most_threads
 
     click.echo(f"  {throughput.estimate(sim, sim.expected_steps(), most_threads(sim.scene.core.run.threads))}")
+    if measure_s:
+        click.echo(f"  {throughput.measured_estimate(load_scene(scene, overrides=list(overrides)), measure_s)}")
 
 
 @main.command()
@@ -324,8 +329,8 @@ def plot(run_file, field, frame, output):
                    "pinned, and with 1 thread")
 @click.option("--scene", "scenes", multiple=True, type=click.Path(dir_okay=False),
               help="a scene file (or for scenes a run file, measured from its checkpoint on) to measure instead of "
-                   "every example (repeatable; scenes, start-up)")
-@click.option("--seconds", type=float, default=None, help="wall time each scene is measured for (scenes; default 10)")
+                   "every example (repeatable; scenes, start-up, estimate)")
+@click.option("--seconds", type=float, default=None, help="wall time each scene is measured for (scenes: default 10; estimate: 5; sph-scaling: 6)")
 def bench(name, n, threads, steps, busy, scenes, seconds):
     """Run benchmark NAME and print its figures (no name: list benchmarks)."""
     from .registry import Registry

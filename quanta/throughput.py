@@ -81,6 +81,34 @@ def estimate(sim, steps: float, threads: int) -> str:
             f"{entry['threads']} thread(s), {entry['date'][:10]}) reached here; compile time not included)")
 
 
+def measured_pace(scene, seconds: float) -> dict:
+    """The run time to ``end_time`` (``"seconds"``, None if not measured) at the pace (simulated seconds per second
+    of wall time) the scene keeps over ``seconds`` of wall time after its compile and a warm-up of 1 s, with
+    the parallel loops and as many threads as the run would take; and what the measurement saw. A scene whose
+    step or particle count changes as it goes (a flow that speeds up, a shock that heats the gas, an inlet
+    that fills) is measured at its start only."""
+    from .bench.scenes import measure
+    from .compile import loops_mode_set
+
+    with loops_mode_set("parallel"):  # the loops the run will mostly step with
+        m = measure(scene, seconds, None, None)
+    m.pop("sim", None)
+    m["end"] = end = scene.core.run.end_time
+    ok = m["rate"] is not None and m.get("simulated", 0.0) > 0
+    m["seconds"] = m["wall"] * end / m["simulated"] if ok else None  # the whole run at this pace
+    return m
+
+
+def measured_estimate(scene, seconds: float) -> str:
+    """A line for ``quanta plan --measure`` (:func:`measured_pace`)."""
+    m = measured_pace(scene, seconds)
+    if m["seconds"] is None:
+        return f"run time, measured: {m['status']} (the whole run took less than the warm-up)"
+    return (f"run time, measured: about {_duration(m['seconds'])} to end_time = {m['end']:g} s ({m['steps']:,} steps "
+            f"covered {m['simulated']:.4g} s of simulated time from t = {m['time0']:.4g} s in {m['wall']:.1f} s of "
+            f"wall, {m['rate'] / 1e6:.3g} M particle-steps/s; compile not included)")
+
+
 def _duration(s: float) -> str:
     if s < 120:
         return f"{s:.0f} s"

@@ -56,3 +56,26 @@ def test_scaling_measures_the_box_and_the_lock_exchange_at_each_size():
     for r in rows:
         particles, ns, vs = int(r[2].replace(",", "")), float(r[4]), float(r[5])
         assert 8_000 < particles < 16_000 and ns > 0 and vs == 1.0, lines
+
+
+def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares_it(tmp_path):
+    """quanta plan --measure: the pace over a short window gives the run time; quanta bench estimate runs the
+    scene to its end beside that estimate (a steady flow: the two agree within a factor 2 even this short)."""
+    import re
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from quanta.bench.estimate import bench_estimate
+    from quanta.cli import main
+
+    src = Path(__file__).resolve().parents[1] / "examples" / "poiseuille" / "scene.toml"
+    text = re.sub(r"(?m)^end_time = .*$", "end_time = 0.5", src.read_text())
+    scene = tmp_path / "short.toml"
+    scene.write_text(text)
+    out = CliRunner().invoke(main, ["plan", str(scene), "--measure", "0.3", "--set", "run.threads=1"])
+    assert out.exit_code == 0 and "run time, measured: about" in out.output, out.output
+    lines = list(bench_estimate(scenes=[scene], threads=1, seconds=0.3))
+    row = lines[-1].split()
+    assert row[0] == "/short.toml" or row[0].endswith("short.toml"), lines
+    assert row[-1] == "completed" and 0.5 < float(row[3]) < 2.0, lines

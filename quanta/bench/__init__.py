@@ -139,7 +139,8 @@ def example_scenes() -> list[Path]:
 
 def core_benchmarks() -> dict:
     """The benchmarks of quanta's core (the registry adds the plugins' ones)."""
+    from .estimate import BENCHMARK as estimate
     from .scenes import BENCHMARK as scenes
     from .startup import BENCHMARK as start_up
 
-    return {"start-up": start_up, "scenes": scenes}
+    return {"start-up": start_up, "scenes": scenes, "estimate": estimate}

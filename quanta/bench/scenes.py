@@ -110,14 +110,14 @@ def measure(scene, seconds: float, threads: int, output: Path | None, warm: floa
         if clock["start"] is None:
             if now - clock["t0"] >= warm and s.step >= 3:  # warmed up: the window starts here
                 totals.clear()
-                clock["start"], clock["steps0"], clock["last"] = now, s.step, s.step
+                clock["start"], clock["steps0"], clock["last"], clock["time0"] = now, s.step, s.step, s.time
             return
         clock["psteps"] += n_now[0] * (s.step - clock["last"])   # (a batch is many steps)
         if s.step // 50 > clock["last"] // 50:
             n_now[0] = particles(s)
         clock["last"] = s.step
         if now - clock["start"] >= seconds:
-            clock["stop"], clock["totals"] = now, dict(totals)  # (not the last frame the stop writes)
+            clock["stop"], clock["totals"], clock["time1"] = now, dict(totals), s.time  # (not the last frame)
             s._stop = True
 
     with _timed_output(totals):
@@ -136,7 +136,9 @@ def measure(scene, seconds: float, threads: int, output: Path | None, warm: floa
     status = "" if result.status in ("completed", "interrupted") else result.status
     if clock["stop"] is None:
         status = (status + "; " if status else "") + f"the run ended {wall:.1f} s into the window"
+    simulated = clock.get("time1", sim.time) - clock["time0"]
     return {"particles": n, "steps": steps, "wall": wall, "rate": clock["psteps"] / wall if wall > 0 else None,
+            "time0": clock["time0"], "simulated": simulated,
             "shares": {k: v / wall for k, v in parts.items()}, "memory": held / max(n, 1), "status": status, "sim": sim}
 
 
