@@ -204,3 +204,14 @@ def _take_rows_2d(src, order, dst):
         j = order[i]
         for c in range(k):
             dst[i, c] = src[j, c]
+
+
+def balanced_order(ncell: int, block: int = 4, classes: int = 16) -> np.ndarray:
+    """The cells in the order a parallel loop over them should visit them: blocks of ``block`` consecutive cells,
+    dealt round-robin into ``classes`` classes, class after class. numba splits a parallel loop's range into one
+    contiguous piece per thread; in cell order a thread got a band of the box, and where the particles fill only
+    part of it (a water column in a tank) one thread did nearly all the work. Each piece of this order (for 1, 2,
+    4, 8 or 16 threads a whole number of classes) takes cells from all over the box, a few neighbouring ones at a
+    time."""
+    blocks = np.arange(ncell, dtype=np.int64) // block
+    return np.lexsort((np.arange(ncell), blocks % classes)).astype(np.int64)

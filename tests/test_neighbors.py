@@ -63,3 +63,20 @@ def test_take_rows_is_a_gather_either_way(parallel, monkeypatch):
         dst = np.empty((40,) + src.shape[1:], src.dtype)
         nb.take_rows(src, order, dst)
         assert np.array_equal(dst, src[order])
+
+
+def test_balanced_order_gives_each_thread_cells_from_all_over_the_box():
+    """A parallel loop over cells in this order, split into 1, 2 or 4 contiguous pieces, gives each piece a
+    share of a water column that fills only the left quarter of a tank (in cell order one piece got it all)."""
+    from quanta.neighbors import balanced_order
+
+    ncx, ncy = 44, 62
+    order = balanced_order(ncx * ncy)
+    assert np.array_equal(np.sort(order), np.arange(ncx * ncy))  # every cell once
+    occupied = ((np.arange(ncx * ncy) % ncx) < ncx // 4) & ((np.arange(ncx * ncy) // ncx) < ncy // 2)
+    for threads in (2, 4):
+        pieces = np.array_split(occupied[order], threads)
+        share = np.array([p.sum() for p in pieces]) / occupied.sum()
+        assert np.all(np.abs(share - 1 / threads) < 0.15 / threads), (threads, share)  # 0.226-0.258 at 4
+        plain = np.array([p.sum() for p in np.array_split(occupied, threads)]) / occupied.sum()
+        assert plain.max() > 1.9 / threads  # the plain order: the lower rows, one or two pieces, have it all

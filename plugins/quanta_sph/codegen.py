@@ -129,13 +129,14 @@ NEIGHBOURS = '''\
 
 WALL_EXTRAPOLATE = '''
 @njit(parallel=True, cache=True)
-def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
+def wall_extrapolate(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
                      eos_prm, bf_prm, vt, aw):
     """Wall particles of extrapolating models take pressure, density and velocity from their
     fluid neighbours (Adami, Hu & Adams 2012):
     p_w = (sum_f p_f W + (g - a_w) . sum_f rho_f (x_w - x_f) W) / sum_f W, rho_w = rho(p_w), vt_w = 2 v_w - sum_f v_f W / sum_f W
     (a_w: the acceleration of carried boundary particles, aw; fixed walls: 0)."""
-    for c in prange(ncx * ncy):
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
         cy = c // ncx
         for ia in range(cell_start[c], cell_start[c + 1]):
@@ -172,11 +173,12 @@ def wall_extrapolate(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc,
 
 DENSITY_RATE = '''
 @njit(parallel=True, cache=True)
-def density_rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
+def density_rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
                   evolves, bf_prm, diff_prm, drho):
     """d(rho_a)/dt of fluid particles and evolving wall particles, from the velocities of the
     half step (the leapfrog treats rho like a position: see integrate.py)."""
-    for c in prange(ncx * ncy):
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
         cy = c // ncx
         for ia in range(cell_start[c], cell_start[c + 1]):
@@ -218,10 +220,11 @@ DIFF = '''\
 
 DENSITY_SUM = '''
 @njit(parallel=True, cache=True)
-def {NAME}(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, rho, m, kind, in_sums, out):
+def {NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, rho, m, kind, in_sums, out):
     """rho_a = sum_b m_b W_ab over fluid and in-pressure wall particles (self included){SHEPARD_DOC}.
     Wall particles keep their density."""
-    for c in prange(ncx * ncy):
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
         cy = c // ncx
         for ia in range(cell_start[c], cell_start[c + 1]):
@@ -259,9 +262,10 @@ def density_sum_source(shepard: bool, skip: bool) -> str:
 
 RATES_HEAD = '''
 @njit(parallel=True, cache=True)
-def rates(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
+def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
           mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
-    for c in prange(ncx * ncy):
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
         cy = c // ncx
         for ia in range(cell_start[c], cell_start[c + 1]):
@@ -391,11 +395,12 @@ CARRIED_ENERGY = '''\
 {CARRIED_ENERGY_V}'''
 CARRIED_REACTION = '''
 @njit(parallel=True, cache=True)
-def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
+def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
                      mu_mat, visc_prm, e, vt, kc, fr):
     """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
     neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
-    for c in prange(ncx * ncy):
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
         cy = c // ncx
         for ib in range(cell_start[c], cell_start[c + 1]):
@@ -429,7 +434,7 @@ def carried_reaction(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc,
 
 ZONE_GATHER = '''
 @njit(parallel=True, cache=True)
-def zone_gather(cell_start, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, lo, inv_cell, x, v, rho, e, m, kind, mat, zone,
+def zone_gather(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, lo, inv_cell, x, v, rho, e, m, kind, mat, zone,
                 rows, xg, out):
     """Open-boundary zones: Shepard-normalised fluid values at the points xg[k] mirrored from zone particle
     rows[k], from fluid particles of its material outside every zone: out[k] = (sum V W, rho, vx, vy, e)."""

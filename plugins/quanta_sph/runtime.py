@@ -7,7 +7,7 @@ import numpy as np
 
 from quanta.compile import Loops
 from quanta.errors import SimulationError
-from quanta.neighbors import CellGrid, GridTooLarge, neighbour_cell
+from quanta.neighbors import CellGrid, GridTooLarge, balanced_order, neighbour_cell
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
 from quanta.phase import BoundaryView, ParticleView, Phase, SetData
 from quanta.plan import Skipped, Stage
@@ -91,6 +91,7 @@ class SPHRuntime(Phase):
         self.hi = np.array([box[0][1], box[1][1]])
         self.length = self.hi - self.lo
         self.grid = CellGrid(box, self.rc, self.per)   # its size checked by the validator (grid_too_large)
+        self._corder = None  # the cells' visiting order (quanta.neighbors.balanced_order), made with the grid
         # varying h: the cells are sized by the fluid's mean h (cell_h), the loops reach past them as far as each
         # particle's pairs can (hc: the largest h per cell and of all); rc stays the largest support reached
         self.cell_h = self.h
@@ -282,7 +283,9 @@ class SPHRuntime(Phase):
     def _grid_args(self):
         """The arguments every pair loop starts with: the cell list, the periodic lengths, the cut and h."""
         g = self.grid
-        return (g.cell_start, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
+        if self._corder is None or self._corder.shape[0] != g.ncell:
+            self._corder = balanced_order(g.ncell)
+        return (g.cell_start, self._corder, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
                 self.rc * self.rc, self.h, self._hh(), self._hc, self._gp)
 
     def _use_grid(self, cell_h: float) -> None:
