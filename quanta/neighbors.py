@@ -206,12 +206,13 @@ def _take_rows_2d(src, order, dst):
             dst[i, c] = src[j, c]
 
 
-def balanced_order(ncell: int, block: int = 4, classes: int = 16) -> np.ndarray:
+def balanced_order(ncell: int, classes: int, block: int = 8) -> np.ndarray:
     """The cells in the order a parallel loop over them should visit them: blocks of ``block`` consecutive cells,
-    dealt round-robin into ``classes`` classes, class after class. numba splits a parallel loop's range into one
-    contiguous piece per thread; in cell order a thread got a band of the box, and where the particles fill only
-    part of it (a water column in a tank) one thread did nearly all the work. Each piece of this order (for 1, 2,
-    4, 8 or 16 threads a whole number of classes) takes cells from all over the box, a few neighbouring ones at a
-    time."""
+    dealt round-robin into ``classes`` classes (the most threads the loop will run on), class after class. numba
+    splits a parallel loop's range into one contiguous piece per thread; in cell order a thread got a band of the
+    box, and where the particles fill only part of it (a water column in a tank) one thread did nearly all the
+    work. Each class takes cells from all over the box, eight neighbouring ones at a time (measured on 2 threads:
+    the dam break's pair loop 1.9 x faster, a full periodic box and the lock exchange 0.1-0.3 % slower than in
+    cell order; blocks of 4 dealt into 16 classes cost those 1.5-2.3 %)."""
     blocks = np.arange(ncell, dtype=np.int64) // block
-    return np.lexsort((np.arange(ncell), blocks % classes)).astype(np.int64)
+    return np.lexsort((np.arange(ncell), blocks % max(1, classes))).astype(np.int64)

@@ -71,7 +71,7 @@ def test_balanced_order_gives_each_thread_cells_from_all_over_the_box():
     from quanta.neighbors import balanced_order
 
     ncx, ncy = 44, 62
-    order = balanced_order(ncx * ncy)
+    order = balanced_order(ncx * ncy, 4)
     assert np.array_equal(np.sort(order), np.arange(ncx * ncy))  # every cell once
     occupied = ((np.arange(ncx * ncy) % ncx) < ncx // 4) & ((np.arange(ncx * ncy) // ncx) < ncy // 2)
     for threads in (2, 4):

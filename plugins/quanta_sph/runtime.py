@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from quanta.compile import Loops
@@ -91,7 +92,8 @@ class SPHRuntime(Phase):
         self.hi = np.array([box[0][1], box[1][1]])
         self.length = self.hi - self.lo
         self.grid = CellGrid(box, self.rc, self.per)   # its size checked by the validator (grid_too_large)
-        self._corder = None  # the cells' visiting order (quanta.neighbors.balanced_order), made with the grid
+        self._corder = None  # the cells' visiting order for this cell list (_cell_order)
+        self._orders = {}
         # varying h: the cells are sized by the fluid's mean h (cell_h), the loops reach past them as far as each
         # particle's pairs can (hc: the largest h per cell and of all); rc stays the largest support reached
         self.cell_h = self.h
@@ -279,12 +281,31 @@ class SPHRuntime(Phase):
         self._version += 1
         if self.smoothing is not None:
             self.grid.cell_max(st["h"], self._hc)
+        self._corder = None  # chosen for this cell list when a loop first asks
+
+    def _cell_order(self) -> np.ndarray:
+        """The order the loops visit the cells in: theirs when numba's equal pieces of it (one per thread) hold
+        about equal numbers of particles (a box the fluid fills), else :func:`quanta.neighbors.balanced_order`
+        (a water column in a tank; that order costs a full box 0.1-0.3 % of locality)."""
+        g = self.grid
+        t = numba.get_num_threads()
+        key = ("plain", g.ncell)
+        if t > 1:
+            load = np.diff(g.cell_start[(np.arange(t + 1) * g.ncell) // t])
+            if load.max() > 1.1 * max(1, int(g.cell_start[-1])) / t:
+                key = ("balanced", g.ncell)
+        order = self._orders.get(key)
+        if order is None:
+            order = self._orders[key] = (balanced_order(g.ncell, numba.config.NUMBA_NUM_THREADS) if key[0] == "balanced"
+                                         else np.arange(g.ncell, dtype=np.int64))
+        return order
 
     def _grid_args(self):
-        """The arguments every pair loop starts with: the cell list, the periodic lengths, the cut and h."""
+        """The arguments every pair loop starts with: the cell list and its order, the periodic lengths, the cut
+        and h."""
         g = self.grid
-        if self._corder is None or self._corder.shape[0] != g.ncell:
-            self._corder = balanced_order(g.ncell)
+        if self._corder is None:
+            self._corder = self._cell_order()
         return (g.cell_start, self._corder, g.n[0], g.n[1], self.per[0], self.per[1], self.length[0], self.length[1],
                 self.rc * self.rc, self.h, self._hh(), self._hc, self._gp)
 
