@@ -313,6 +313,7 @@ class SPHRuntime(Phase):
         """Cells of the support of ``cell_h`` (at least that of the largest h reached with one h)."""
         radius = self.kernel.support * cell_h if self.smoothing is not None else self.rc
         self.grid = CellGrid(self.scene.core.domain.box, radius, self.per)
+        self._corder = None  # (of the cells of the grid before)
         self.cell_h = cell_h
         self._hc = np.zeros(self.grid.ncell + 1)
         self._gp = self.grid.params()
