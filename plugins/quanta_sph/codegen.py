@@ -41,6 +41,12 @@ neighbour_cell = _inline(_neighbour_cell)
 
 EOS_AND_LIMITS = '''
 @njit(cache=True)
+def density_of(p, e, prm, out):
+    """The EOS's density at each pressure p[i] (and energy e[i]) of one fluid (prm): an outlet's density."""
+    for i in range(p.shape[0]):
+        out[i] = eos_density(p[i], e[i], prm)
+
+@njit(cache=True)
 def wall_seen_by(m_w, rho_w, p_w, e_w, prm_a):
     """A wall particle as a particle of another fluid a sees it (continuity and pressure terms alike):
     its density from a's EOS at the wall pressure, its volume m_w / rho_w kept; returns (mass, density)."""

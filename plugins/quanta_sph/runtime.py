@@ -337,6 +337,13 @@ class SPHRuntime(Phase):
     def _zone_hold(self, dt=0.0):
         self.zones.hold()
 
+    def density_of(self, p: np.ndarray, e: np.ndarray, fluid: int) -> np.ndarray:
+        """The density fluid ``fluid`` (its index) has at pressures ``p`` and energies ``e``: its EOS, compiled."""
+        out = np.empty(p.shape[0])
+        self.mod.density_of(np.ascontiguousarray(p, np.float64), np.ascontiguousarray(e, np.float64),
+                            self.eos_prm[fluid], out)
+        return out
+
     def zone_gather(self, rows, xg) -> np.ndarray:
         """(k, 5): sum V W, rho, vx, vy, e of the fluid outside the zones at points xg (zone particles' mirrors)."""
         st = self.store

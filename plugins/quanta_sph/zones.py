@@ -24,6 +24,7 @@ interface line at time t; the zone logic here is shared by all of them.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Annotated, ClassVar
@@ -60,7 +61,8 @@ class OpenBoundary(Component):
         "e": (k,)}``, only the keys in ``prescribes``.
 
         ``fluid``: the fluid's values at the particles' mirrored points (``"v"``, ``"rho"``, ``"e"``; rows
-        without enough fluid there hold the particle's own value), and ``"dt"``, the step just taken; None
+        without enough fluid there hold the particle's own value), ``"dt"``, the step just taken, and
+        ``"density_of"``, the fluid's EOS over arrays (``density_of(p, e)``: densities, compiled); None
         when particles are seeded.  ``memory``: a dict the component may keep values in from step to step
         (saved with the run's state)."""
         return {}
@@ -196,6 +198,8 @@ class PressureOutlet(OpenBoundary):
         if not self.eos.needs_energy and not self.params.non_reflecting:  # one pressure, one density
             return {"rho": np.full(x.shape, float(self.eos.density(self.p, self.e0, self.eos_prm)))}
         e = fluid["e"] if fluid is not None and "e" in fluid else np.full(x.shape, self.e0)
+        if fluid is not None and "density_of" in fluid:
+            return {"rho": fluid["density_of"](p, e)}
         return {"rho": np.array([self.eos.density(pi, ei, self.eos_prm) for pi, ei in zip(p, e)])}
 
     def problems(self, normal, x, y, prm, eos, rho0):
@@ -494,7 +498,8 @@ class Zones:
             ok = ghost[:, 0] > 0.3        # enough fluid around the mirrored point; else the particle's own value
             fluid = {"v": np.where(ok[:, None], ghost[:, 2:4], st["v"][rows]),
                      "rho": np.where(ok, ghost[:, 1], st["rho"][rows]), "dt": self.last_dt, "normal": z.normal,
-                     "lane": self._lane(k, x), "lanes": len(self.lanes[k])}
+                     "lane": self._lane(k, x), "lanes": len(self.lanes[k]),
+                     "density_of": functools.partial(rt.density_of, fluid=z.fluid_index)}
             if energy:
                 fluid["e"] = np.where(ok, ghost[:, 4], st["e"][rows])
             val = z.model.state(self.time, xi[:, 0], xi[:, 1], fluid, self.memory[k])
