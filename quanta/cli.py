@@ -167,7 +167,7 @@ def plan(scene, overrides, measure_s):
 
     click.echo(f"  {throughput.estimate(sim, sim.expected_steps(), most_threads(sim.scene.core.run.threads))}")
     if measure_s:
-        click.echo(f"  {throughput.measured_estimate(load_scene(scene, overrides=list(overrides)), measure_s)}")
+        click.echo(f"  {throughput.measured_estimate(sim.scene, measure_s)}")  # a simulation of its own
 
 
 @main.command()

@@ -220,11 +220,13 @@ class Background:
         import subprocess
         import time
 
-        jobs = []
-        self.loops = [lp for lp in self.loops if lp.signatures()]  # the loops never called stay serial
+        jobs, called = [], []
         for lp in self.loops:
-            name, path = _module_source(lp.parallel)
-            jobs.append((name, path, lp.signatures(), str(_marker(lp.parallel))))
+            sigs = lp.signatures()
+            if sigs:  # (loops never called stay serial)
+                called.append(lp)
+                jobs.append((*_module_source(lp.parallel), sigs, str(_marker(lp.parallel))))
+        self.loops = called
         if not jobs:
             return None
         self._dir = tempfile.mkdtemp(prefix="quanta-compile-")
