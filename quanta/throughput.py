@@ -91,7 +91,7 @@ def measured_pace(scene, seconds: float) -> dict:
     from .compile import loops_mode_set
 
     with loops_mode_set("parallel"):  # the loops the run will mostly step with
-        m = measure(scene, seconds, None, None)
+        m = measure(scene, seconds, None)
     m.pop("sim", None)
     m["end"] = end = scene.core.run.end_time
     ok = m["rate"] is not None and m.get("simulated", 0.0) > 0

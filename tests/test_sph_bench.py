@@ -32,13 +32,13 @@ def test_scene_benchmark_splits_a_step_and_builds_a_box_of_the_same_components(t
     scene = load_scene(Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder" / "body_frame.toml",
                        overrides=["fluid.air.fill.spacing=0.016", "run.progress=false", "run.threads=1",
                                   "run.adapt_threads=false"])
-    m = measure(scene, 0.5, 1, tmp_path / "run.h5", warm=0.2)
+    m = measure(scene, 0.5, tmp_path / "run.h5", warm=0.2)
     assert m["rate"] > 0 and m["steps"] >= 1 and set(m["shares"]) == set(PARTS)
     assert abs(sum(m["shares"].values()) - 1.0) < 1e-9 and m["shares"]["zones"] > 0 and m["shares"]["coupling"] > 0
     assert m["memory"] > 0
     box = _box(m["sim"], m["particles"], 1)
     used = {(c["role"], c["name"]) for c in m["sim"].components_used()}
-    box_m = measure(box, 0.3, 1, None, warm=0.1)
+    box_m = measure(box, 0.3, None, warm=0.1)
     box_used = {(c["role"], c["name"]) for c in box_m["sim"].components_used()}
     sph_roles = {"kernel", "density", "eos", "energy", "viscosity", "heat", "smoothing_length", "pressure_gradient"}
     assert {c for c in used if c[0] in sph_roles} == {c for c in box_used if c[0] in sph_roles}

@@ -229,7 +229,7 @@ def scaling(n: int | None = None, threads: int | None = None, steps: int | None 
         for k in sizes:
             t0 = time.perf_counter()
             scene = make(k)
-            m = measure(scene, seconds, threads, None)
+            m = measure(scene, seconds, None)
             setup = time.perf_counter() - t0 - m.get("wall", 0.0)
             if m["rate"] is None:
                 yield f"{label:<16} {k:>10,}  {m['status']}"

@@ -80,10 +80,10 @@ def _timed_output(totals: dict):
             setattr(obj, name, fn)
 
 
-def measure(scene, seconds: float, threads: int, output: Path | None, warm: float = 1.0, resume=None) -> dict:
+def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resume=None) -> dict:
     """Run ``scene`` (a :class:`quanta.scene.Scene`, or with ``resume`` = (simulation, checkpoint) of ``output``,
-    a run going on) for ``seconds`` of wall time after ``warm`` seconds (and at least 3 steps) of warm-up;
-    returns its particles, rate, shares and memory."""
+    a run going on) for ``seconds`` of wall time after ``warm`` seconds (and at least 3 steps) of warm-up, on the
+    threads its ``[run]`` table gives; returns its particles, rate, shares and memory."""
     from ..simulation import Simulation
     from ..throughput import particles
 
@@ -199,11 +199,11 @@ def bench_scenes(n=None, threads=None, steps=None, scenes=None, seconds: float =
                 try:
                     if path.suffix == ".h5":  # a run file: its run goes on from its checkpoint (a copy of both)
                         resume = _resumed(path, out, over)
-                        m = measure(None, seconds, t, out, resume=resume)
+                        m = measure(None, seconds, out, resume=resume)
                     else:
-                        m = measure(load_scene(path, overrides=over), seconds, t, out)
+                        m = measure(load_scene(path, overrides=over), seconds, out)
                     box = _box(m["sim"], m["particles"], t) if m["rate"] else None
-                    box_rate = measure(box, seconds / 2, t, None)["rate"] if box is not None else None
+                    box_rate = measure(box, seconds / 2, None)["rate"] if box is not None else None
                 except QuantaError as exc:
                     yield f"{name:<34} {t:>2}  refused: {' '.join(str(exc).split())}"
                     continue
