@@ -1,6 +1,8 @@
 """quanta bench sph-throughput: the hand-fused reference does the same work as quanta's passes."""
 from __future__ import annotations
 
+import pytest
+
 from quanta_sph.bench import sph_throughput
 
 
@@ -59,8 +61,10 @@ def test_scaling_measures_the_box_and_the_lock_exchange_at_each_size():
 
 
 def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares_it(tmp_path):
-    """quanta plan --measure: the pace over a short window gives the run time; quanta bench estimate runs the
-    scene to its end beside that estimate (a steady flow: the two agree within a factor 2 even this short)."""
+    """quanta plan --measure: the pace over a short window gives the run time (end_time over the simulated time
+    covered per second of wall time); quanta bench estimate runs the scene to its end and prints it beside that
+    estimate. How close the two come is a speed figure, measured by the benchmark (docs/performance.md), not
+    asserted here: on a shared machine a neighbour can slow either part."""
     import re
     from pathlib import Path
 
@@ -68,6 +72,8 @@ def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares
 
     from quanta.bench.estimate import bench_estimate
     from quanta.cli import main
+    from quanta.scene import load_scene
+    from quanta.throughput import measured_pace
 
     src = Path(__file__).resolve().parents[1] / "examples" / "poiseuille" / "scene.toml"
     text = re.sub(r"(?m)^end_time = .*$", "end_time = 0.5", src.read_text())
@@ -78,4 +84,8 @@ def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares
     lines = list(bench_estimate(scenes=[scene], threads=1, seconds=0.3))
     row = lines[-1].split()
     assert row[0] == "/short.toml" or row[0].endswith("short.toml"), lines
-    assert row[-1] == "completed" and 0.5 < float(row[3]) < 2.0, lines
+    est, run_s, ratio = float(row[1]), float(row[2]), float(row[3])
+    printed = 0.0051 + ratio * (0.051 / est + 0.051 / run_s)  # the columns' rounding (0.1 s, 0.01)
+    assert row[-1] == "completed" and est > 0 and run_s > 0 and abs(ratio - run_s / est) <= printed, lines
+    m = measured_pace(load_scene(scene, overrides=["run.threads=1", "run.progress=false"]), 0.3)
+    assert m["simulated"] > 0 and m["seconds"] == pytest.approx(m["wall"] * m["end"] / m["simulated"]), m
