@@ -192,6 +192,11 @@ class Phase(abc.ABC):
         """A message once the phase is done (e.g. a static problem at rest), else None."""
         return None
 
+    def ends_early(self) -> str | None:
+        """What may end the run before its end time (the condition :meth:`finished` tests, in words), or None:
+        a run-time estimate from the run's start cannot know when it holds."""
+        return None
+
     def notes(self) -> list[str]:
         """What the set-up did that a user should know (genesis, bonds installed, particles removed)."""
         return []

@@ -81,21 +81,42 @@ def estimate(sim, steps: float, threads: int) -> str:
             f"{entry['threads']} thread(s), {entry['date'][:10]}) reached here; compile time not included)")
 
 
+def _pace(trace, a: float, b: float) -> float | None:
+    """Simulated seconds per second of wall time between wall times ``a`` and ``b`` of ``trace`` ((wall,
+    simulated) pairs in order), from the points nearest inside them."""
+    inside = [p for p in trace if a <= p[0] <= b]
+    if len(inside) < 2 or inside[-1][0] <= inside[0][0]:
+        return None
+    return (inside[-1][1] - inside[0][1]) / (inside[-1][0] - inside[0][0])
+
+
 def measured_pace(scene, seconds: float) -> dict:
-    """The run time to ``end_time`` (``"seconds"``, None if not measured) at the pace (simulated seconds per second
-    of wall time) the scene keeps over ``seconds`` of wall time after its compile and a warm-up of 1 s, with
-    the parallel loops and as many threads as the run would take; and what the measurement saw. A scene whose
-    step or particle count changes as it goes (a flow that speeds up, a shock that heats the gas, an inlet
-    that fills) is measured at its start only."""
+    """The run time to ``end_time`` (``"seconds"``, None if not measured, compile not included) from the pace
+    (simulated seconds per second of wall time) the scene keeps over ``seconds`` of wall time after its compile
+    and a warm-up of 1 s, with the parallel loops and as many threads as the run would take; and what the
+    measurement saw. The time to the window's start is taken at the pace of the window's first third, the window
+    as measured, the rest at the pace of its last third ("first", "last"): a pace that changes as the flow
+    develops (a shock that heats the gas, a start lattice that disorders) is followed as far as the window
+    reaches, not beyond. A run that ended inside the window is its whole time. ``"ends_early"``: what may end
+    the run before ``end_time`` (a phase's condition, e.g. a solid at rest), which no measurement of its start
+    can foresee."""
     from .bench.scenes import measure
     from .compile import loops_mode_set
 
     with loops_mode_set("parallel"):  # the loops the run will mostly step with
         m = measure(scene, seconds, None)
-    m.pop("sim", None)
+    sim = m.pop("sim", None)
+    m["ends_early"] = "; ".join(e for e in (ph.ends_early() for ph in (sim.phases if sim else [])) if e) or None
     m["end"] = end = scene.core.run.end_time
-    ok = m["rate"] is not None and m.get("simulated", 0.0) > 0
-    m["seconds"] = m["wall"] * end / m["simulated"] if ok else None  # the whole run at this pace
+    m["seconds"] = None
+    if m["rate"] is None or m.get("simulated", 0.0) <= 0:
+        return m
+    trace, wall = m["trace"], m["wall"]
+    first, last = _pace(trace, 0.0, wall / 3), _pace(trace, 2 * wall / 3, wall)
+    mean = m["simulated"] / wall
+    m["first"], m["last"] = first or mean, last or mean
+    t1 = m["time0"] + m["simulated"]
+    m["seconds"] = m["time0"] / m["first"] + wall + (0.0 if m["ended"] else max(0.0, end - t1) / m["last"])
     return m
 
 
@@ -104,9 +125,17 @@ def measured_estimate(scene, seconds: float) -> str:
     m = measured_pace(scene, seconds)
     if m["seconds"] is None:
         return f"run time, measured: {m['status']} (the whole run took less than the warm-up)"
+    if m["ended"]:
+        return (f"run time, measured: the run ended inside the measurement, at t = {m['time0'] + m['simulated']:.4g} s "
+                f"({m['status'] or 'completed'}): about {_duration(m['seconds'])}; compile not included")
+    trend = m["last"] / m["first"]
+    note = "" if abs(trend - 1.0) < 0.05 else (
+        f"; the pace {'fell' if trend < 1 else 'rose'} to {trend:.2f} of its start over the window (the rest is "
+        "taken at its latest pace: measure longer if the flow is still developing)")
+    early = f"; at most that: the run may end earlier, {m['ends_early']}" if m["ends_early"] else ""
     return (f"run time, measured: about {_duration(m['seconds'])} to end_time = {m['end']:g} s ({m['steps']:,} steps "
             f"covered {m['simulated']:.4g} s of simulated time from t = {m['time0']:.4g} s in {m['wall']:.1f} s of "
-            f"wall, {m['rate'] / 1e6:.3g} M particle-steps/s; compile not included)")
+            f"wall, {m['rate'] / 1e6:.3g} M particle-steps/s; compile not included){note}{early}")
 
 
 def _duration(s: float) -> str:

@@ -80,12 +80,31 @@ def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares
     scene = tmp_path / "short.toml"
     scene.write_text(text)
     out = CliRunner().invoke(main, ["plan", str(scene), "--measure", "0.3", "--set", "run.threads=1"])
-    assert out.exit_code == 0 and "run time, measured: about" in out.output, out.output
+    assert out.exit_code == 0 and "run time, measured: " in out.output and " about " in out.output, out.output
     lines = list(bench_estimate(scenes=[scene], threads=1, seconds=0.3))
     row = lines[-1].split()
     assert row[0] == "/short.toml" or row[0].endswith("short.toml"), lines
     est, run_s, ratio = float(row[1]), float(row[2]), float(row[3])
     printed = 0.0051 + ratio * (0.051 / est + 0.051 / run_s)  # the columns' rounding (0.1 s, 0.01)
     assert row[-1] == "completed" and est > 0 and run_s > 0 and abs(ratio - run_s / est) <= printed, lines
-    m = measured_pace(load_scene(scene, overrides=["run.threads=1", "run.progress=false"]), 0.3)
-    assert m["simulated"] > 0 and m["seconds"] == pytest.approx(m["wall"] * m["end"] / m["simulated"]), m
+    m = measured_pace(load_scene(scene, overrides=["run.threads=1", "run.progress=false", "run.end_time=50"]), 0.3)
+    t1 = m["time0"] + m["simulated"]
+    assert m["simulated"] > 0 and not m["ended"] and m["ends_early"] is None, m
+    # the time to the window at its first third's pace, the window as measured, the rest at its last third's
+    assert m["seconds"] == pytest.approx(m["time0"] / m["first"] + m["wall"] + (m["end"] - t1) / m["last"]), m
+    w, t = zip(*m["trace"])
+    assert w[0] == 0.0 and w[-1] == pytest.approx(m["wall"]) and t[-1] - t[0] == pytest.approx(m["simulated"])
+
+
+def test_plan_measure_takes_a_run_that_ends_inside_the_window_whole_and_says_what_may_end_one_early():
+    """The cantilever stops itself once at rest ([bpm].rest_ratio): the estimate says so (no measurement of a
+    run's start knows when); a run that ends inside the window is its own estimate."""
+    from pathlib import Path
+
+    from quanta.scene import load_scene
+    from quanta.throughput import measured_pace
+
+    scene = Path(__file__).resolve().parents[1] / "examples" / "cantilever" / "scene.toml"
+    m = measured_pace(load_scene(scene, overrides=["run.threads=1", "run.end_time=0.003"]), 30.0)
+    assert m["ended"] and "rest_ratio" in m["ends_early"], m
+    assert m["seconds"] == pytest.approx(m["time0"] / m["first"] + m["wall"]) and m["wall"] < 30.0, m

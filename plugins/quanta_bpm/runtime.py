@@ -278,6 +278,13 @@ class BPMRuntime(Phase):
             raise SimulationError(self._blow_up_message(code, idx, step + n if step >= 0 else None, asm.time))
         return n, dt
 
+    def ends_early(self) -> str | None:
+        t = self.cfg.table
+        why = ([f"once at rest ([bpm].rest_ratio = {t.rest_ratio:g})"] if t.rest_ratio is not None else []) + \
+              ([f"past the peak load ([bpm].stop_after_peak = {t.stop_after_peak:g})"]
+               if t.stop_after_peak is not None else [])
+        return " or ".join(why) or None
+
     def finished(self) -> str | None:
         """A message once the solids are at rest ([bpm].rest_ratio) or a loaded specimen is past its peak
         ([bpm].stop_after_peak), else None."""

@@ -89,7 +89,7 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
 
     sim, state = resume if resume is not None else (Simulation(scene), None)
     totals: dict[str, float] = {}
-    clock = {"t0": None, "start": None, "steps0": 0, "psteps": 0.0, "stop": None}
+    clock = {"t0": None, "start": None, "steps0": 0, "psteps": 0.0, "stop": None, "trace": []}
 
     def stage_timer(stage):
         return _timed(stage.run, part_of(stage), totals)
@@ -111,7 +111,9 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
             if now - clock["t0"] >= warm and s.step >= 3:  # warmed up: the window starts here
                 totals.clear()
                 clock["start"], clock["steps0"], clock["last"], clock["time0"] = now, s.step, s.step, s.time
+                clock["trace"].append((now, s.time))
             return
+        clock["trace"].append((now, s.time))     # (wall, simulated time) at every step: the pace as it goes
         clock["psteps"] += n_now[0] * (s.step - clock["last"])   # (a batch is many steps)
         if s.step // 50 > clock["last"] // 50:
             n_now[0] = particles(s)
@@ -125,6 +127,7 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
     stop = clock["stop"] or time.perf_counter()
     if clock["start"] is None:
         return {"particles": particles(sim), "steps": sim.step, "rate": None, "shares": {}, "memory": None,
+                "ended": True, "trace": [],
                 "status": f"{result.status} after {sim.step} steps, before the warm-up ended", "sim": sim}
     wall = stop - clock["start"]
     steps = sim.step - clock["steps0"]
@@ -137,8 +140,11 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
     if clock["stop"] is None:
         status = (status + "; " if status else "") + f"the run ended {wall:.1f} s into the window"
     simulated = clock.get("time1", sim.time) - clock["time0"]
+    if clock["stop"] is None:
+        clock["trace"].append((stop, sim.time))
     return {"particles": n, "steps": steps, "wall": wall, "rate": clock["psteps"] / wall if wall > 0 else None,
-            "time0": clock["time0"], "simulated": simulated,
+            "time0": clock["time0"], "simulated": simulated, "ended": clock["stop"] is None,
+            "trace": [(w - clock["start"], t) for w, t in clock["trace"]],
             "shares": {k: v / wall for k, v in parts.items()}, "memory": held / max(n, 1), "status": status, "sim": sim}
 
 
