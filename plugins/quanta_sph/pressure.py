@@ -16,6 +16,8 @@ from numba import njit
 
 from quanta.component import Component
 
+from .terms import PairTerm
+
 
 @njit(cache=True)
 def symmetric_term(m_a, m_b, rho_a, rho_b, p_a, p_b):
@@ -35,7 +37,15 @@ def hu_adams_term(m_a, m_b, rho_a, rho_b, p_a, p_b):
 
 
 class PressureGradient(Component):
+    """Its pair term: a_a += pg F x_ab with pg = term(...), against fluid, in-pressure wall and carried
+    boundary particles; it returns pg, which the energy equation's work term reads."""
+
     role = "pressure_gradient"
+
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm(f"pressure_gradient.{self.name}", type(self), "term", returns=("pg",),
+                         adds=(("acc.x", "pg * F * rx"), ("acc.y", "pg * F * ry")),
+                         on=frozenset({"fluid", "pressure_wall", "carried"}), order=10)]
 
 
 class Symmetric(PressureGradient):

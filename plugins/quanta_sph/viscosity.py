@@ -1,11 +1,12 @@
 """Viscosity terms.
 
 A viscosity component provides
-``accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm)`` returning the
+``accel(m_b, rho_a, rho_b, mu_a, mu_b, cs_a, cs_b, rx, ry, r2, F, vsx, vsy, h, prm)`` returning the
 acceleration (ax, ay) of particle a due to neighbour b, with ``(rx, ry) = x_a - x_b``,
-``r2 = |x_ab|^2``, ``(vx, vy) = v_a - v_b``, ``F = (1/r) dW/dr``, mu the dynamic viscosity
-(Pa s) and c the sound speeds (m/s; only filled in when the component sets
-``needs_sound_speed = True``, else 0), and ``prm()`` its float64 parameter row.
+``r2 = |x_ab|^2``, ``(vsx, vsy) = v_a - v_b`` (a wall: v_a minus the velocity the wall shows),
+``F = (1/r) dW/dr``, mu the dynamic viscosity (Pa s) and cs the sound speeds (m/s; only filled in when the
+component sets ``needs_sound_speed = True``, else 0), and ``prm()`` its float64 parameter row. That is its
+pair term (:mod:`quanta_sph.terms`): it returns (fvx, fvy), which the energy equation's viscous heating reads.
 """
 from __future__ import annotations
 
@@ -17,21 +18,33 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
+from .terms import PairTerm
+
+
+class Viscosity(Component):
+    """Its pair term is ``accel``, against fluid, wall and carried boundary particles."""
+
+    role = "viscosity"
+
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm(f"viscosity.{self.name}", type(self), "accel", returns=("fvx", "fvy"),
+                         adds=(("acc.x", "fvx"), ("acc.y", "fvy")), on=frozenset({"fluid", "wall", "carried"}),
+                         prm="visc_prm", order=60)]
+
 
 @njit(cache=True)
-def laminar_accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm):
+def laminar_accel(m_b, rho_a, rho_b, mu_a, mu_b, cs_a, cs_b, rx, ry, r2, F, vsx, vsy, h, prm):
     fac = m_b * (mu_a + mu_b) * r2 * F / (rho_a * rho_b * (r2 + prm[0] * h * h))
-    return fac * vx, fac * vy
+    return fac * vsx, fac * vsy
 
 
 class LaminarParams(Params):
     eta: float = Field(0.1, gt=0, lt=1, description="regularisation eta / h in r^2 + eta^2 (-)")
 
 
-class Laminar(Component):
+class Laminar(Viscosity):
     """Morris, Fox & Zhu (1997): a_a += sum_b m_b (mu_a + mu_b) x_ab.grad W / (rho_a rho_b (r^2 + eta^2)) v_ab."""
 
-    role = "viscosity"
     name = "laminar"
     summary = "laminar viscosity (Morris, Fox & Zhu 1997)"
     Params = LaminarParams
@@ -42,12 +55,12 @@ class Laminar(Component):
 
 
 @njit(cache=True)
-def artificial_accel(m_b, rho_a, rho_b, mu_a, mu_b, c_a, c_b, rx, ry, r2, F, vx, vy, h, prm):
-    vr = vx * rx + vy * ry
+def artificial_accel(m_b, rho_a, rho_b, mu_a, mu_b, cs_a, cs_b, rx, ry, r2, F, vsx, vsy, h, prm):
+    vr = vsx * rx + vsy * ry
     if vr >= 0.0:
         return 0.0, 0.0
     mu = h * vr / (r2 + prm[2] * h * h)
-    pi_ab = (-prm[0] * 0.5 * (c_a + c_b) * mu + prm[1] * mu * mu) / (0.5 * (rho_a + rho_b))
+    pi_ab = (-prm[0] * 0.5 * (cs_a + cs_b) * mu + prm[1] * mu * mu) / (0.5 * (rho_a + rho_b))
     f = -m_b * pi_ab * F
     return f * rx, f * ry
 
@@ -58,11 +71,10 @@ class ArtificialParams(Params):
     eta: float = Field(0.1, gt=0, lt=1, description="regularisation eta / h (-)")
 
 
-class Artificial(Component):
+class Artificial(Viscosity):
     """Monaghan & Gingold (1983): Pi_ab = (-alpha c_ab mu_ab + beta mu_ab^2) / rho_ab for approaching pairs,
     mu_ab = h v_ab . x_ab / (r^2 + eta^2); a_a -= sum_b m_b Pi_ab grad_a W_ab."""
 
-    role = "viscosity"
     name = "artificial"
     summary = "artificial viscosity (Monaghan & Gingold 1983)"
     Params = ArtificialParams
@@ -80,9 +92,9 @@ class Artificial(Component):
 
 
 @njit(cache=True)
-def xsph_term(m_b, rho_a, rho_b, w, prm):
+def xsph_term(m_b, rho_a, rho_b, W, prm):
     """Weight of (v_b - v_a) in dv_a = eps sum_b m_b / rho_ab (v_b - v_a) W_ab."""
-    return prm[0] * m_b * w / (0.5 * (rho_a + rho_b))
+    return prm[0] * m_b * W / (0.5 * (rho_a + rho_b))
 
 
 class XSPHParams(Params):
@@ -103,14 +115,18 @@ class XSPH(Component):
     def prm(self) -> np.ndarray:
         return np.array([self.params.epsilon])
 
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm("velocity_correction.xsph", type(self), "term", returns=("wx",),
+                         adds=(("xsph.x", "-(wx * vx)"), ("xsph.y", "-(wx * vy)")), prm="xsph_prm", order=40)]
+
 
 # ---- particle shifting (Sun et al. 2017 style, with the tensile-instability term) ------
 
 
 @njit(cache=True)
-def shift_weight(m_b, rho_b, w, prm):
+def shift_weight(m_b, rho_b, W, prm):
     """V_b (1 + R (W_ab / W(dx))^n): the weight of grad W_ab in the concentration gradient."""
-    q = w * prm[3]
+    q = W * prm[3]
     return m_b / rho_b * (1.0 + prm[1] * q ** prm[2])
 
 
@@ -149,3 +165,8 @@ class Shifting(Component):
     def prm(self, dx: float, w_dx: float):
         p = self.params
         return np.array([p.coefficient, p.R, p.n, 1.0 / w_dx, p.max_shift])
+
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm("shifting.shifting", type(self), "weight", returns=("gs",),
+                         adds=(("shift.x", "gs * F * rx"), ("shift.y", "gs * F * ry")),
+                         on=frozenset({"fluid", "pressure_wall", "carried"}), prm="shift_prm", order=50)]

@@ -27,6 +27,8 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
+from .terms import PairTerm
+
 
 class WallModel(Component):
     role = "wall"
@@ -38,6 +40,15 @@ class WallModel(Component):
 
     def set_params(self, info: dict) -> np.ndarray:
         return np.zeros(1)
+
+    def pair_terms(self) -> list[PairTerm]:
+        """Its own pair terms, between a fluid particle and this wall's particles: ``force`` where it has one
+        (its parameter row is the wall set's, ``set_params``)."""
+        if not self.has_force:
+            return []
+        return [PairTerm(f"wall.{self.name}.force", type(self), "force", returns=("fwx", "fwy"),
+                         adds=(("acc.x", "fwx"), ("acc.y", "fwy")), on=frozenset({"wall"}),
+                         prm="set_prm[setx[ib]]", order=80)]
 
 
 # ---- Morris, Fox & Zhu (1997): fictitious no-slip velocity --------------------------

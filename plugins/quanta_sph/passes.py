@@ -1,0 +1,243 @@
+"""The accelerations pass, generated from the pair terms the scene's components declare (:mod:`.terms`).
+
+``rates_source`` writes the body of ``rates`` (one gather loop: for each fluid particle a, its sums over its
+neighbours b, one branch per neighbour class: fluid, each wall model's particles, carried boundary particles)
+and of ``carried_reaction`` (the force on each carried boundary particle: minus the sum over its fluid
+neighbours a of m_a times the acceleration the same terms give a). Each term is called where its declaration
+says it acts, with the loop's expressions for the names it reads; its ``adds`` are added to a's sums in the
+order of the terms. The result keeps the placeholders ``{NEIGHBOURS}``, ``{CA}``, ``{CB}``, ``{EB}`` and
+``{CARRIED_CELLS}``, ``{CUT}`` that :func:`quanta_sph.codegen.generate` fills for every pass alike.
+"""
+from __future__ import annotations
+
+from .terms import PAIR_NAMES, PairTerm, ordered, substitute
+
+#: a's sums in the loop, by the name terms add to
+SUM_LOCALS = {"acc.x": "axs", "acc.y": "ays", "de": "des", "divv": "dvs", "xsph.x": "xsx", "xsph.y": "xsy",
+              "shift.x": "shx", "shift.y": "shy"}
+
+RATES_HEAD = '''
+@njit(parallel=True, cache=True)
+def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
+          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+            ka = kind[ia]
+            if ka != 0:
+                acc[ia, 0] = 0.0
+                acc[ia, 1] = 0.0
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            vxa = v[ia, 0]
+            vya = v[ia, 1]
+            rhoa = rho[ia]
+            pa = p[ia]
+            ma = m[ia]
+            mata = mat[ia]
+            mua = mu_mat[mata]
+{INITS}{CARRIED_INIT}{NEIGHBOURS}                        kb = kind[ib]
+                        r = math.sqrt(r2)
+                        F = kernel_F(r, hp)
+                        mb = m[ib]
+                        if kb == 0:
+                            rhob = rho[ib]
+                            vx = vxa - v[ib, 0]
+                            vy = vya - v[ib, 1]
+'''
+
+#: a fixed or moving wall of another fluid shows a its density from a's EOS (and a mass of its volume)
+SEEN = '''\
+                            rhob = rho[ib]
+                            if mat[ib] != mata:
+                                mb, rhob = wall_seen_by(mb, rhob, p[ib], {EB}, eos_prm[mata])
+'''
+
+RATES_TAIL = '''\
+            if ka == 0:
+{BODY}
+                acc[ia, 0] = axs
+                acc[ia, 1] = ays
+{STORES}'''
+
+BODY = '''\
+                bx, by = body_accel(xa, ya, bf_prm)
+                axs += bx
+                ays += by
+'''
+
+#: what each sum of a becomes (the sums no term adds to are not stored)
+STORES = {
+    "xsph.x": "                dvx[ia, 0] = xsx\n                dvx[ia, 1] = xsy\n",
+    "de": "                de[ia] = des\n",
+    "divv": "                divv_out[ia] = -dvs / rhoa\n",
+    "shift.x": "                dsx, dsy = shift_step(shx, shy, {HA}, shift_prm)\n"
+               "                dr[ia, 0] = dsx\n                dr[ia, 1] = dsy\n",
+}
+
+CARRIED_REACTION = '''
+@njit(parallel=True, cache=True)
+def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
+                     mu_mat, visc_prm, e, vt, kc, fr):
+    """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
+    neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
+        cx = c % ncx
+        cy = c // ncx
+        for ib in range(cell_start[c], cell_start[c + 1]):
+            if kind[ib] != kc:
+                continue
+            xw = x[ib, 0]
+            yw = x[ib, 1]
+            frx = 0.0
+            fry = 0.0
+{CARRIED_CELLS}                    for ia in range(cell_start[nc], cell_start[nc + 1]):
+                        if kind[ia] != 0:
+                            continue
+                        rx = x[ia, 0] + sx - xw
+                        ry = x[ia, 1] + sy - yw
+                        r2 = rx * rx + ry * ry
+{CUT}                        r = math.sqrt(r2)
+                        F = kernel_F(r, hp)
+                        mb = m[ib]
+                        ma = m[ia]
+                        rhoa = rho[ia]
+                        pa = p[ia]
+                        mata = mat[ia]
+                        mua = mu_mat[mata]
+                        vxa = v[ia, 0]
+                        vya = v[ia, 1]
+{PAIR}                        frx -= ma * cax
+                        fry -= ma * cay
+            fr[ib, 0] = frx
+            fr[ib, 1] = fry
+'''
+
+#: the loop's expression of each pair name, the same in every branch
+COMMON = {"rx": "rx", "ry": "ry", "r2": "r2", "r": "r", "h": "hp", "F": "F", "W": "kernel_W(r, hp)",
+          "m_a": "ma", "rho_a": "rhoa", "p_a": "pa", "cs_a": "{CA}", "mu_a": "mua", "m_b": "mb", "rho_b": "rhob",
+          "p_b": "p[ib]", "divv_a": "divv_in[ia]", "divv_b": "divv_in[ib]"}
+#: ... and what differs between fluid neighbours, fixed walls and carried boundary particles
+FLUID = {"cs_b": "{CB}", "mu_b": "mu_mat[mat[ib]]", "vx": "vx", "vy": "vy", "vsx": "vx", "vsy": "vy"}
+WALL = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])", "vsx": "(vxa - wvx)",
+        "vsy": "(vya - wvy)"}
+CARRIED = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])",
+           "vsx": "(vxa - vt[ib, 0])", "vsy": "(vya - vt[ib, 1])"}
+
+I = " " * 28  # the indentation of a pair's code in the rates loop
+
+
+class Emitter:
+    """Names the terms' functions in the generated module and writes the lines of a branch."""
+
+    def __init__(self, energy: bool):
+        self.aliases: dict[tuple, str] = {}
+        self.imports: list[str] = []
+        self.deps: list[type] = []
+        self.energy = energy
+
+    def alias(self, term: PairTerm) -> str:
+        key = (term.owner, term.attr)
+        if key not in self.aliases:
+            k = len(self.aliases)
+            name = f"term{k}_{term.attr}"
+            self.imports.append(f"from {term.owner.__module__} import {term.owner.__qualname__} as _Term{k}")
+            self.imports.append(f"{name} = _inline(_Term{k}.{term.attr})")
+            self.deps.append(term.owner)
+            self.aliases[key] = name
+        return self.aliases[key]
+
+    def names(self, branch: dict) -> dict:
+        e = {"e_a": "e[ia]", "e_b": "e[ib]"} if self.energy else {"e_a": "0.0", "e_b": "0.0"}
+        return {**COMMON, **branch, **e}
+
+    def terms(self, terms, names: dict, acc_to=None, indent: str = I) -> str:
+        """The lines of ``terms`` (ordered) with ``names`` (to which it adds what the terms return, for the terms
+        after them); ``acc_to`` (x, y): the acceleration sums go to these pair locals (assigned by the first
+        term, added to by the next) instead of a's sums."""
+        out, first = [], {"acc.x": True, "acc.y": True}
+        for t in terms:
+            if t.function is not None:
+                locs = [f"t_{n}" for n in t.returns]
+                args = ", ".join(t.prm if n == "prm" else names[n] for n in t.reads())
+                out.append(f"{indent}{', '.join(locs)} = {self.alias(t)}({args})\n")
+            names.update({n: f"t_{n}" for n in t.returns})
+            for s, expr in t.adds:
+                value = substitute(expr, names)
+                if acc_to is not None and s in first:
+                    target = acc_to[0] if s == "acc.x" else acc_to[1]
+                    out.append(f"{indent}{target} {'=' if first[s] else '+='} {value}\n")
+                    first[s] = False
+                else:
+                    out.append(f"{indent}{SUM_LOCALS[s]} += {value}\n")
+        return "".join(out)
+
+
+def usable(terms, on: str) -> list[PairTerm]:
+    """The terms acting on neighbour class ``on``, optional ones left out where a name they read is returned by
+    no term before them."""
+    kept, given = [], set()
+    for t in ordered(terms):
+        if on not in t.on:
+            continue
+        missing = t.needs() - set(PAIR_NAMES) - given - set(t.returns)
+        if missing and t.optional:
+            continue
+        t.check(given)
+        kept.append(t)
+        given |= set(t.returns)
+    return kept
+
+
+def _acc_first(terms) -> list[PairTerm]:
+    """Carried boundary particles: the terms of the pair's acceleration first (its total is kept per pair, for
+    the reaction), then the others, each group in its order."""
+    acc = [t for t in terms if any(s.startswith("acc.") for s, _ in t.adds)]
+    return acc + [t for t in terms if t not in acc]
+
+
+def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_kinds) -> tuple[str, list, list]:
+    """(source of ``rates`` and, with carried boundary particles, ``carried_reaction``; import lines; classes the
+    source depends on) for the pair terms ``terms`` of the scene's components and ``wall_models`` in kind order
+    (kind k = index + 1, each adding its own terms in its branch)."""
+    em = Emitter(energy)
+    fluid = usable(terms, "fluid")
+    used = {s for t in fluid for s, _ in t.adds}
+    body = [em.terms(fluid, em.names(FLUID))]
+    reaction = None
+    for k, model in enumerate(wall_models, start=1):
+        body.append(f"                        elif kb == {k}:\n")
+        if k in carried_kinds:
+            pair = _acc_first(usable(terms, "carried"))
+            acc = [t for t in pair if any(s.startswith("acc.") for s, _ in t.adds)]
+            rest = [t for t in pair if t not in acc]
+            names = em.names(CARRIED)
+            head = SEEN + em.terms(acc, names, acc_to=("cax", "cay"))
+            body.append(head + f"{I}amx += cax\n{I}amy += cay\n" + em.terms(rest, names))
+            used |= {s for t in pair for s, _ in t.adds}
+            reaction = "".join(line[4:] + "\n" for line in head.splitlines())  # one loop level shallower
+            continue
+        own = ordered(usable(terms, "wall") + (usable(terms, "pressure_wall") if model.in_pressure else [])
+                      + [t for t in model.pair_terms()])
+        branch = SEEN if model.in_pressure else f"{I}rhob = rhoa\n"
+        if any({"vsx", "vsy"} & t.needs() for t in own):
+            geom = "wn[ib, 0], wn[ib, 1], wd[ib]" if model.needs_geometry else "0.0, 0.0, 0.0"
+            vb = "vt" if model.extrapolates else "v"
+            branch += (f"{I}wvx, wvy = wall{k}_velocity(vxa, vya, {vb}[ib, 0], {vb}[ib, 1], {geom}, rx, ry, "
+                       "set_prm[setx[ib]])\n")
+        body.append(branch + em.terms(own, em.names(WALL)))
+        used |= {s for t in own for s, _ in t.adds}
+    inits = "".join(f"            {SUM_LOCALS[s]} = 0.0\n" for s in SUM_LOCALS if s in used or s.startswith("acc."))
+    stores = "".join(v for s, v in STORES.items() if s in used)
+    tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force else "").replace(
+        "{STORES}", ("                ac[ia, 0] = amx\n                ac[ia, 1] = amy\n" if carried_kinds else "") + stores)
+    source = (RATES_HEAD.replace("{INITS}", inits)
+              .replace("{CARRIED_INIT}", "            amx = 0.0\n            amy = 0.0\n" if carried_kinds else "")
+              + "".join(body) + tail)
+    if reaction is not None:
+        source += CARRIED_REACTION.replace("{PAIR}", reaction)
+    return source, em.imports, em.deps

@@ -1,0 +1,128 @@
+"""SPH pair terms as declarations: what a term reads, what it adds to, between which particles it acts.
+
+A component that contributes to a gather pass lists its terms in ``pair_terms()``; the loop generator
+(:mod:`quanta_sph.passes`) fuses the terms of the components a scene names into one loop per pass and calls
+each term's ``@njit`` pair function with the quantities its parameters name. Nothing else in the loop
+knows what the term computes.
+
+A pair function's parameters are names from :data:`PAIR_NAMES` (and ``prm``, the term's parameter row).
+It returns one value per name in ``adds`` (added, in order, to the pass's sums of particle a), then one per
+name in ``gives`` (pair values that later terms of the same pair may read by that name: the pressure term
+gives ``fp``, the coefficient of x_ab in its acceleration, which the energy equation's work term reads).
+The sums of a particle are added to in the order of the terms (the order of the slots in
+:data:`ORDER`, a third party's terms after them), so a term's place in the order fixes the round-off.
+"""
+from __future__ import annotations
+
+import inspect
+import re
+from dataclasses import dataclass, field
+
+#: the quantities a pair function may take, by name (a: the particle the pass gathers for, b: its neighbour)
+PAIR_NAMES = {
+    "rx": "x_a - x_b, x component (m)", "ry": "x_a - x_b, y component (m)", "r2": "|x_ab|^2 (m^2)",
+    "r": "|x_ab| (m)", "h": "the pair's smoothing length (m)", "F": "(1/r) dW/dr of the pair (1/m^4)",
+    "W": "W(r, h) of the pair (1/m^2)",
+    "m_a": "mass of a (kg/m)", "m_b": "mass of b as a sees it (kg/m)",
+    "rho_a": "density of a (kg/m^3)", "rho_b": "density of b as a sees it (kg/m^3; a wall of another fluid: "
+                                                "its density from a's EOS)",
+    "p_a": "pressure of a (Pa)", "p_b": "pressure of b (Pa)",
+    "e_a": "specific internal energy of a (J/kg)", "e_b": "that of b (J/kg)",
+    "cs_a": "sound speed of a (m/s)", "cs_b": "sound speed of b (m/s; a wall: a's)",
+    "mu_a": "dynamic viscosity of a's fluid (Pa s)", "mu_b": "that of b's (a wall: a's)",
+    "divv_a": "velocity divergence of a at the previous evaluation (1/s)", "divv_b": "that of b",
+    "vx": "v_a - v_b, x (m/s)", "vy": "v_a - v_b, y (m/s)",
+    "vsx": "v_a minus the velocity b shows viscous terms, x (m/s; a wall: its no-slip or free-slip velocity)",
+    "vsy": "the same, y (m/s)",
+}
+
+#: the sums a pass adds to, by name, and what each becomes
+SUMS = {
+    "acc.x": "acceleration of a, x (m/s^2)", "acc.y": "acceleration of a, y (m/s^2)",
+    "de": "d(e_a)/dt (W/kg)", "divv": "-rho_a div v_a (kg/m^3/s), stored as div v_a",
+    "xsph.x": "XSPH velocity correction of a, x (m/s)", "xsph.y": "the same, y (m/s)",
+    "shift.x": "concentration gradient of a, x (1/m), turned into a shift", "shift.y": "the same, y (1/m)",
+    "drho": "d(rho_a)/dt (kg/m^3/s)",
+}
+
+#: neighbour classes a term may act on: fluid particles; wall particles that take part in the pressure
+#: sums (their density evolves or is extrapolated); every fixed wall particle; boundary particles carried by
+#: another phase's body (their pair accelerations kept apart, the reaction gathered from the same terms)
+NEIGHBOURS = ("fluid", "pressure_wall", "wall", "carried")
+
+@dataclass(frozen=True)
+class PairTerm:
+    """One term of a gather pass.
+
+    ``owner.attr`` is the ``@njit`` pair function (the generated module imports it from the owner's module and
+    inlines it, with every ``@njit`` function it calls); None: the term is its ``adds`` expressions alone.
+    ``returns`` names the function's results: later terms of the same pair may read them by these names.
+    ``adds`` pairs each sum it adds to (:data:`SUMS`) with an expression of those names and of
+    :data:`PAIR_NAMES` (``("acc.x", "fp * rx")``). ``on``: the neighbour classes it acts on
+    (:data:`NEIGHBOURS`). ``prm``: the name of its parameter row among the pass's arguments (None: it reads
+    none). ``order``: where it comes among the pass's terms (a sum is added to in this order, which fixes the
+    round-off; the built-in terms are at 10-80, a third party's default 100). ``passname``: "rates" (the
+    accelerations and the rates computed with them) or "density_rate" (d(rho)/dt, before the EOS)."""
+
+    name: str
+    owner: type | None
+    attr: str | None
+    returns: tuple[str, ...] = ()
+    adds: tuple[tuple[str, str], ...] = ()
+    on: frozenset = field(default_factory=lambda: frozenset({"fluid"}))
+    prm: str | None = None
+    order: float = 100.0
+    passname: str = "rates"
+    #: left out of the loop (not an error) when a name it reads is returned by no term of the scene
+    optional: bool = False
+
+    @property
+    def function(self):
+        return getattr(self.owner, self.attr) if self.attr is not None else None
+
+    def reads(self) -> tuple[str, ...]:
+        """The names of the pair function's parameters (what it reads), ``prm`` included."""
+        f = self.function
+        if f is None:
+            return ()
+        return tuple(inspect.signature(getattr(f, "py_func", f)).parameters)
+
+    def needs(self) -> set[str]:
+        """Every name the term reads: its function's parameters (less ``prm``) and its expressions' names."""
+        return {n for n in self.reads() if n != "prm"} | {n for _, e in self.adds for n in names_in(e)}
+
+    def check(self, given=()) -> None:
+        """Raise ValueError, naming the term, if it reads a name the loop does not have (``given``: what the
+        terms before it return), adds to no known sum, or its parameter row and function disagree."""
+        known = set(PAIR_NAMES) | set(given) | set(self.returns)
+        unknown = sorted(n for n in self.needs() if n not in known)
+        if unknown:
+            raise ValueError(f"pair term {self.name}: its function reads {unknown}, which the loop does not have "
+                             f"(known: {', '.join(sorted(PAIR_NAMES))}, prm, and what earlier terms return: "
+                             f"{', '.join(sorted(given)) or 'nothing'})")
+        bad = [s for s, _ in self.adds if s not in SUMS]
+        if bad:
+            raise ValueError(f"pair term {self.name}: adds to {bad}, not a sum of the passes (known: {', '.join(SUMS)})")
+        if ("prm" in self.reads()) != (self.prm is not None):
+            raise ValueError(f"pair term {self.name}: its function {'reads' if self.prm is None else 'lacks'} prm "
+                             f"but the declaration {'gives no' if self.prm is None else 'gives a'} parameter row")
+        if not self.on or not set(self.on) <= set(NEIGHBOURS):
+            raise ValueError(f"pair term {self.name}: acts on {sorted(self.on)}; choose among {NEIGHBOURS}")
+
+
+_NAME = re.compile(r"(?<![.\w])[A-Za-z_]\w*")
+
+
+def names_in(expr: str) -> set[str]:
+    """The identifiers of an expression (not attributes, not the exponent of a number such as 1e-9)."""
+    return {m.group(0) for m in _NAME.finditer(expr)}
+
+
+def substitute(expr: str, names: dict) -> str:
+    """``expr`` with each identifier in ``names`` replaced by its loop expression."""
+    return _NAME.sub(lambda m: names.get(m.group(0), m.group(0)), expr)
+
+
+def ordered(terms) -> list[PairTerm]:
+    """``terms`` in the order they add to the sums (their ``order``, then the order given)."""
+    return [t for _, _, t in sorted((t.order, i, t) for i, t in enumerate(terms))]

@@ -1,0 +1,78 @@
+"""The SPH pair terms as declarations (quanta_sph.terms, quanta_sph.passes): the loops generated from them give
+the same bits as the template generator they replaced (tests/legacy_codegen.py, frozen), on the examples'
+configurations and on a channel with the terms no example names (XSPH, free-slip and repulsive walls).
+
+Each case steps the scene three times (serial loops), then evaluates the accelerations pass (and the reaction on
+carried boundary particles) with both modules on the same state; every output must be equal bit for bit. Both
+run in one process on one machine, so the comparison does not depend on the CPU."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import legacy_codegen
+from conftest import CHANNEL, ROOT
+from quanta.bench.scenes import _EveryPass
+from quanta.compile import compile_module, loops_mode_set, serial_source
+from quanta.neighbors import neighbour_cell
+from quanta.scene import load_scene
+from quanta.simulation import Simulation
+from quanta_sph import integrate
+
+OUTPUTS = ("a", "de", "dv_xsph", "dr_shift", "a_carried", "f_react", "divv")
+
+CASES = {
+    "lock_exchange": ("examples/lock_exchange/scene.toml", []),                       # two fluids, Adami walls
+    "cavity": ("examples/cavity/re100.toml", []),                                     # Morris walls, shifting
+    "buoyancy": ("examples/buoyancy/scene.toml", []),                                 # carried boundary particles
+    "gas_cylinder": ("examples/gas_cylinder/scene.toml", ["fluid.air.fill.spacing=0.016"]),  # gas, heat, repulsive
+    "body_frame": ("examples/gas_cylinder/body_frame.toml", ["fluid.air.fill.spacing=0.016"]),  # varying h, zones
+    "channel_xsph": (None, ['sph.velocity_correction={name = "xsph"}', 'wall.bottom.model={name = "free_slip"}',
+                            'wall.top.model={name = "repulsive"}']),
+}
+
+
+def _state_after_steps(path, overrides, steps=3):
+    sim = Simulation(load_scene(path, overrides=["run.progress=false", "run.threads=1"] + overrides))
+    ph = sim.phase("sph")
+    sim.run(output=None, progress=False, observers=[(_EveryPass(), lambda s: setattr(s, "_stop", s.step >= steps))])
+    return ph
+
+
+def _legacy_module(ph):
+    src, deps = legacy_codegen.generate(
+        ph.kernel, ph.density, ph.eos, ph.viscosity, ph.wall_models, ph.body_force, ph.xsph, ph.energy, ph.heat,
+        ph.shifting, variable_h=ph.smoothing is not None, pressure_gradient=ph.pressure_gradient,
+        diffusion=ph.diffusion, zones=bool(ph.cfg.zones), materials=len(ph.cfg.fluids))
+    return compile_module(serial_source(src), deps + [integrate, neighbour_cell], "legacy_sph")
+
+
+def _evaluate(ph, module):
+    st = ph.store
+    kept = {k: st[k].copy() for k in OUTPUTS if k in st}
+    ph.loops.module = module
+    ph._rates()
+    out = {k: st[k].copy() for k in kept}
+    for k, v in kept.items():
+        st[k][...] = v
+    if ph.heat is not None:
+        st.swap("divv")  # (the pass swapped its divergence in; back, for the other module)
+    return out
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_declared_terms_give_the_template_loops_bits(case, tmp_path):
+    path, overrides = CASES[case]
+    if path is None:
+        path = tmp_path / "channel.toml"
+        path.write_text(CHANNEL)
+    with loops_mode_set("serial"):
+        ph = _state_after_steps(ROOT / path if not Path(path).is_absolute() else path, overrides)
+        new_module = ph.loops.module
+        old = _evaluate(ph, _legacy_module(ph))
+        new = _evaluate(ph, new_module)
+    assert np.abs(new["a"]).max() > 0.0
+    differ = {k: float(np.abs(old[k] - new[k]).max()) for k in old if not np.array_equal(old[k], new[k])}
+    assert not differ, differ
