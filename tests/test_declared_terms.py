@@ -2,8 +2,8 @@
 the same bits as the template generator they replaced (tests/legacy_codegen.py, frozen), on the examples'
 configurations and on a channel with the terms no example names (XSPH, free-slip and repulsive walls).
 
-Each case steps the scene three times (serial loops), then evaluates the accelerations pass (and the reaction on
-carried boundary particles) with both modules on the same state; every output must be equal bit for bit. Both
+Each case steps the scene three times (serial loops), then evaluates the density-rate pass, the accelerations
+pass and the reaction on carried boundary particles with both modules on the same state; every output must be equal bit for bit. Both
 run in one process on one machine, so the comparison does not depend on the CPU."""
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from quanta.scene import load_scene
 from quanta.simulation import Simulation
 from quanta_sph import integrate
 
-OUTPUTS = ("a", "de", "dv_xsph", "dr_shift", "a_carried", "f_react", "divv")
+OUTPUTS = ("a", "de", "dv_xsph", "dr_shift", "a_carried", "f_react", "divv", "drho")
 
 CASES = {
     "lock_exchange": ("examples/lock_exchange/scene.toml", []),                       # two fluids, Adami walls
@@ -53,6 +53,8 @@ def _evaluate(ph, module):
     st = ph.store
     kept = {k: st[k].copy() for k in OUTPUTS if k in st}
     ph.loops.module = module
+    if ph.density.kind == "rate":
+        ph._density_rate()
     ph._rates()
     out = {k: st[k].copy() for k in kept}
     for k, v in kept.items():

@@ -12,6 +12,8 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
+from .terms import PairTerm
+
 
 @njit(cache=True)
 def continuity_rate(m_b, rho_a, rho_b, vr, F):
@@ -23,15 +25,25 @@ class ContinuityParams(Params):
                                                     "filter rho_a = sum m_b W_ab / sum (m_b/rho_b) W_ab (0: never)")
 
 
-class Continuity(Component):
+class RateScheme(Component):
+    """A density scheme of kind ``rate``: its pair term ``rate`` adds to d(rho_a)/dt against fluid and in-sum wall
+    particles (and, for an evolving wall particle a, its fluid neighbours)."""
+
+    role = "density"
+    kind = "rate"
+
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm(f"density.{self.name}", type(self), "rate", returns=("dr",), adds=(("drho", "dr"),),
+                         on=frozenset({"fluid", "pressure_wall"}), order=20, passname="density_rate")]
+
+
+class Continuity(RateScheme):
     """d(rho_a)/dt = sum_b m_b v_ab . grad_a W_ab (continuity equation), optionally re-normalised
     every ``shepard_every`` steps by the Shepard filter (Randles & Libersky 1996; Colagrossi &
     Landrini 2003)."""
 
-    role = "density"
     name = "continuity"
     summary = "continuity equation, optional periodic Shepard re-normalisation"
-    kind = "rate"
     Params = ContinuityParams
     examples = [{}, {"shepard_every": 5}]
     rate = staticmethod(continuity_rate)
@@ -42,13 +54,12 @@ def multiphase_continuity_rate(m_b, rho_a, rho_b, vr, F):
     return rho_a * m_b / rho_b * vr * F
 
 
-class MultiphaseContinuity(Component):
+class MultiphaseContinuity(RateScheme):
     """d(rho_a)/dt = rho_a sum_b V_b v_ab . grad_a W_ab, V_b = m_b / rho_b (Colagrossi & Landrini 2003):
     the velocity divergence weighted by the neighbours' volumes, so a light particle next to
     heavy ones sees the same divergence as inside its own fluid (the plain continuity sum would
     scale it by the heavy mass). No density filter: a Shepard sum would mix the fluids' densities."""
 
-    role = "density"
     name = "multiphase_continuity"
     summary = "continuity rho_a sum V_b v_ab . grad W, for density jumps (Colagrossi & Landrini 2003)"
     kind = "rate"
@@ -114,8 +125,8 @@ class DensityScaledH(Component):
 
 
 @njit(cache=True)
-def delta_sph_term(rho_a, rho_b, drho_hydro, F, vol_b, h, c, prm):
-    return -2.0 * prm[0] * h * c * (rho_b - rho_a - prm[1] * drho_hydro) * F * vol_b
+def delta_sph_term(rho_a, rho_b, drho_hydro, F, vol_b, h, c0_a, prm):
+    return -2.0 * prm[0] * h * c0_a * (rho_b - rho_a - prm[1] * drho_hydro) * F * vol_b
 
 
 class DeltaSPHParams(Params):
@@ -140,3 +151,7 @@ class DeltaSPH(Component):
 
     def prm(self) -> np.ndarray:
         return np.array([self.params.delta, 1.0 if self.params.hydrostatic else 0.0])
+
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm("density_diffusion.delta_sph", type(self), "term", returns=("dd",), adds=(("drho", "dd"),),
+                         on=frozenset({"same_fluid"}), prm="diff_prm", order=10, passname="density_rate")]

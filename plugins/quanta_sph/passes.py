@@ -134,7 +134,8 @@ I = " " * 28  # the indentation of a pair's code in the rates loop
 class Emitter:
     """Names the terms' functions in the generated module and writes the lines of a branch."""
 
-    def __init__(self, energy: bool):
+    def __init__(self, energy: bool, prefix: str):
+        self.prefix = prefix  # (each pass's own: the module holds every pass's names)
         self.aliases: dict[tuple, str] = {}
         self.imports: list[str] = []
         self.deps: list[type] = []
@@ -144,9 +145,9 @@ class Emitter:
         key = (term.owner, term.attr)
         if key not in self.aliases:
             k = len(self.aliases)
-            name = f"term{k}_{term.attr}"
-            self.imports.append(f"from {term.owner.__module__} import {term.owner.__qualname__} as _Term{k}")
-            self.imports.append(f"{name} = _inline(_Term{k}.{term.attr})")
+            name = f"{self.prefix}{k}_{term.attr}"
+            self.imports.append(f"from {term.owner.__module__} import {term.owner.__qualname__} as _{self.prefix}{k}")
+            self.imports.append(f"{name} = _inline(_{self.prefix}{k}.{term.attr})")
             self.deps.append(term.owner)
             self.aliases[key] = name
         return self.aliases[key]
@@ -155,10 +156,12 @@ class Emitter:
         e = {"e_a": "e[ia]", "e_b": "e[ib]"} if self.energy else {"e_a": "0.0", "e_b": "0.0"}
         return {**COMMON, **branch, **e}
 
-    def terms(self, terms, names: dict, acc_to=None, indent: str = I) -> str:
+    def terms(self, terms, names: dict, acc_to=None, indent: str = I, sums=None) -> str:
         """The lines of ``terms`` (ordered) with ``names`` (to which it adds what the terms return, for the terms
         after them); ``acc_to`` (x, y): the acceleration sums go to these pair locals (assigned by the first
-        term, added to by the next) instead of a's sums."""
+        term, added to by the next) instead of a's sums; ``sums``: the loop's locals of the sums (default the
+        accelerations pass's)."""
+        sums = SUM_LOCALS if sums is None else sums
         out, first = [], {"acc.x": True, "acc.y": True}
         for t in terms:
             if t.function is not None:
@@ -173,7 +176,7 @@ class Emitter:
                     out.append(f"{indent}{target} {'=' if first[s] else '+='} {value}\n")
                     first[s] = False
                 else:
-                    out.append(f"{indent}{SUM_LOCALS[s]} += {value}\n")
+                    out.append(f"{indent}{sums[s]} += {value}\n")
         return "".join(out)
 
 
@@ -204,7 +207,7 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
     """(source of ``rates`` and, with carried boundary particles, ``carried_reaction``; import lines; classes the
     source depends on) for the pair terms ``terms`` of the scene's components and ``wall_models`` in kind order
     (kind k = index + 1, each adding its own terms in its branch)."""
-    em = Emitter(energy)
+    em = Emitter(energy, "rates")
     fluid = usable(terms, "fluid")
     used = {s for t in fluid for s, _ in t.adds}
     body = [em.terms(fluid, em.names(FLUID))]
@@ -240,4 +243,72 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
               + "".join(body) + tail)
     if reaction is not None:
         source += CARRIED_REACTION.replace("{PAIR}", reaction)
+    return source, em.imports, em.deps
+
+
+DENSITY_RATE = '''
+@njit(parallel=True, cache=True)
+def density_rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, m, kind, mat, eos_prm, in_sums,
+                  evolves, bf_prm, diff_prm, drho):
+    """d(rho_a)/dt of fluid particles and evolving wall particles, from the velocities of the
+    half step (the leapfrog treats rho like a position: see integrate.py)."""
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+            ka = kind[ia]
+            if evolves[ka] == 0:
+                drho[ia] = 0.0
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            vxa = v[ia, 0]
+            vya = v[ia, 1]
+            rhoa = rho[ia]
+            mata = mat[ia]
+            drs = 0.0
+{REFERENCE}{NEIGHBOURS}                        kb = kind[ib]
+                        if kb != 0 and (ka != 0 or in_sums[kb] == 0):
+                            continue
+                        mb = m[ib]
+                        rhob = rho[ib]
+{SAME}                        if kb != 0 and mat[ib] != mata:
+                            mb, rhob = wall_seen_by(mb, rhob, p[ib], {EB}, eos_prm[mata])
+{OTHERS}            drho[ia] = drs
+'''
+
+#: a's fluid's reference c0 and rho0 and the body force at a, for terms that read them (the pair term stays
+#: antisymmetric: sum V drho = 0)
+REFERENCE = '''\
+            ca = eos_prm[mata][1]
+            rho0a = eos_prm[mata][0]
+{GRAVITY}'''
+
+DENSITY_NAMES = {"rx": "rx", "ry": "ry", "r2": "r2", "h": "hp", "m_b": "mb", "rho_a": "rhoa", "rho_b": "rhob",
+                 "vr": "((vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry)", "vol_b": "(mb / rhob)",
+                 "rho0_a": "rho0a", "c0_a": "ca", "drho_hydro": "(-rho0a * (gx * rx + gy * ry) / (ca * ca))",
+                 "F": "kernel_F(math.sqrt(r2), hp)", "W": "kernel_W(math.sqrt(r2), hp)"}
+
+
+def density_rate_source(terms, *, body_force: bool) -> tuple[str, list, list]:
+    """(source of ``density_rates``; import lines; classes) for the density-rate terms of the scene: those on
+    ``same_fluid`` between fluid particles of one fluid (before a wall of another fluid is seen through a's EOS),
+    the others against fluid particles and in-sum walls."""
+    em = Emitter(False, "density")
+    terms = [t for t in terms if t.passname == "density_rate"]
+    same = usable(terms, "same_fluid")
+    others = usable(terms, "fluid")
+    if any(t not in others for t in usable(terms, "pressure_wall")):
+        raise ValueError("a density-rate term acts on in-sum walls but not on fluid particles: not supported")
+    reference = any({"rho0_a", "c0_a", "drho_hydro"} & t.needs() for t in same + others)
+    gravity = ("            gx, gy = body_accel(xa, ya, bf_prm)\n" if body_force
+               else "            gx = 0.0\n            gy = 0.0\n")
+    block = ""
+    if same:
+        block = ("                        if ka == 0 and kb == 0 and mat[ib] == mata:\n"
+                 + em.terms(same, dict(DENSITY_NAMES), sums={"drho": "drs"}))
+    source = (DENSITY_RATE.replace("{REFERENCE}", REFERENCE.replace("{GRAVITY}", gravity) if reference else "")
+              .replace("{SAME}", block)
+              .replace("{OTHERS}", em.terms(others, dict(DENSITY_NAMES), indent=" " * 24, sums={"drho": "drs"})))
     return source, em.imports, em.deps

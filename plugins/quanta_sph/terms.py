@@ -34,6 +34,11 @@ PAIR_NAMES = {
     "vx": "v_a - v_b, x (m/s)", "vy": "v_a - v_b, y (m/s)",
     "vsx": "v_a minus the velocity b shows viscous terms, x (m/s; a wall: its no-slip or free-slip velocity)",
     "vsy": "the same, y (m/s)",
+    "vr": "v_ab . x_ab (m^2/s)",
+    "vol_b": "m_b / rho_b, the area of b (m^2 per m)",
+    "rho0_a": "reference density of a's fluid (kg/m^3)", "c0_a": "reference sound speed of a's fluid (m/s)",
+    "drho_hydro": "the hydrostatic density step from a to b, rho0_a (g . x_ba) / c0_a^2 (kg/m^3; 0 without a "
+                  "body force)",
 }
 
 #: the sums a pass adds to, by name, and what each becomes
@@ -45,10 +50,12 @@ SUMS = {
     "drho": "d(rho_a)/dt (kg/m^3/s)",
 }
 
-#: neighbour classes a term may act on: fluid particles; wall particles that take part in the pressure
-#: sums (their density evolves or is extrapolated); every fixed wall particle; boundary particles carried by
-#: another phase's body (their pair accelerations kept apart, the reaction gathered from the same terms)
-NEIGHBOURS = ("fluid", "pressure_wall", "wall", "carried")
+#: neighbour classes a term may act on: fluid particles; fluid particles of a's own fluid (a itself fluid);
+#: wall particles that take part in the pressure sums (their density evolves or is extrapolated); every fixed
+#: wall particle; boundary particles carried by another phase's body (their pair accelerations kept apart, the
+#: reaction gathered from the same terms). The density-rate pass also gathers for evolving wall particles a,
+#: from their fluid neighbours ("fluid").
+NEIGHBOURS = ("fluid", "same_fluid", "pressure_wall", "wall", "carried")
 
 @dataclass(frozen=True)
 class PairTerm:
