@@ -20,6 +20,8 @@ from quanta.memory import Budget, grid_too_large, refusal
 from quanta.scene.schema import Box, Name, Pair, check_box
 from quanta.scene.validate import check_expressions, list_of_tables, validate_model, validate_slot, validate_slots
 
+from .terms import term_roles
+
 SIDES = ("left", "right", "bottom", "top")
 
 
@@ -211,6 +213,7 @@ class SPHConfig:
     fluid_zone: list[np.ndarray] = field(default_factory=list)  # per fluid particle: 0, or its zone's index + 1
     flow_class: str | None = None                                # the class whose default schemes were filled in
     chosen: dict = field(default_factory=dict)                   # slot -> table filled in by default (recipes.py)
+    extra: list = field(default_factory=list)                    # components of installed plugins' pair-term slots
 
     @property
     def spacing(self) -> float:
@@ -231,12 +234,24 @@ def validate_sph(sub: dict, core, registry, file: str):
         table = None
     else:
         raw_sph, chosen, flow_class, decided = _raw_defaults(sub, registry)
+        extra_raw = {}
+        if isinstance(raw_sph, dict):  # slots of installed plugins' pair terms (quanta_sph.terms.TermComponent)
+            roles = term_roles(registry, known=SLOTS)
+            extra_raw = {k: v for k, v in raw_sph.items() if k in roles}
+            raw_sph = {k: v for k, v in raw_sph.items() if k not in roles}
         table, p = validate_model(raw_sph, SPHTable, "sph", file)
         problems += p
     components: dict[str, Any] = {}
+    extra: list = []
     if table is not None:
         components, p = validate_slots(table, SLOTS, "sph", registry, file)
         problems += p
+        for role, raw in extra_raw.items():
+            comp, p = validate_slot(raw, role, f"sph.{role}", registry, file)
+            problems += p
+            if comp is not None:
+                components[role] = comp
+                extra.append(comp)
         lim = table.limits
         if not lim.min_density_ratio < lim.max_density_ratio:
             problems.append(Problem(file, "sph.limits.min_density_ratio", lim.min_density_ratio,
@@ -533,7 +548,7 @@ def validate_sph(sub: dict, core, registry, file: str):
         if problems:
             return None, problems
     return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone,
-                     flow_class, dict(chosen)), problems
+                     flow_class, dict(chosen), extra), problems
 
 
 def _raw_defaults(sub, registry):

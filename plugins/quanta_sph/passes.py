@@ -19,7 +19,7 @@ SUM_LOCALS = {"acc.x": "axs", "acc.y": "ays", "de": "des", "divv": "dvs", "xsph.
 RATES_HEAD = '''
 @njit(parallel=True, cache=True)
 def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
+          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac{EXTRA}):
     for k in prange(ncx * ncy):
         c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
@@ -81,7 +81,7 @@ STORES = {
 CARRIED_REACTION = '''
 @njit(parallel=True, cache=True)
 def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
-                     mu_mat, visc_prm, e, vt, kc, fr):
+                     mu_mat, visc_prm, e, vt, kc, fr{EXTRA}):
     """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
     neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
     for k in prange(ncx * ncy):
@@ -132,14 +132,30 @@ I = " " * 28  # the indentation of a pair's code in the rates loop
 
 
 class Emitter:
-    """Names the terms' functions in the generated module and writes the lines of a branch."""
+    """Names the terms' functions in the generated module and writes the lines of a branch; collects the
+    arguments the pass needs beyond its fixed ones (``extra``: ("prm", owner class) for a term whose parameter
+    row is its component's own, ``prm = "own"``; ("field", name) for a field a gather pass declared)."""
 
-    def __init__(self, energy: bool, prefix: str):
+    def __init__(self, energy: bool, prefix: str, fields=()):
         self.prefix = prefix  # (each pass's own: the module holds every pass's names)
         self.aliases: dict[tuple, str] = {}
         self.imports: list[str] = []
         self.deps: list[type] = []
         self.energy = energy
+        self.fields = tuple(fields)
+        self.extra: list[tuple[str, object]] = []
+
+    def argument(self, kind: str, key) -> str:
+        """The pass's argument for an extra parameter row or field (added to the signature once)."""
+        if (kind, key) not in self.extra:
+            self.extra.append((kind, key))
+        return key if kind == "field" else f"{self.prefix}_prm{self.extra.index((kind, key))}"
+
+    def row(self, term: PairTerm) -> str:
+        return self.argument("prm", term.owner) if term.prm == "own" else term.prm
+
+    def signature(self) -> str:
+        return "".join(f", {self.argument(k, key)}" for k, key in list(self.extra))
 
     def alias(self, term: PairTerm) -> str:
         key = (term.owner, term.attr)
@@ -154,7 +170,12 @@ class Emitter:
 
     def names(self, branch: dict) -> dict:
         e = {"e_a": "e[ia]", "e_b": "e[ib]"} if self.energy else {"e_a": "0.0", "e_b": "0.0"}
-        return {**COMMON, **branch, **e}
+        return {**COMMON, **branch, **e, **self.field_names()}
+
+    def field_names(self) -> dict:
+        """``<field>_a``, ``<field>_b`` of the fields gather passes declared (their arrays become arguments when
+        read)."""
+        return {f"{f}_{s}": _FieldRef(self, f, i) for f in self.fields for s, i in (("a", "ia"), ("b", "ib"))}
 
     def terms(self, terms, names: dict, acc_to=None, indent: str = I, sums=None) -> str:
         """The lines of ``terms`` (ordered) with ``names`` (to which it adds what the terms return, for the terms
@@ -166,11 +187,11 @@ class Emitter:
         for t in terms:
             if t.function is not None:
                 locs = [f"t_{n}" for n in t.returns]
-                args = ", ".join(t.prm if n == "prm" else names[n] for n in t.reads())
+                args = ", ".join(self.row(t) if n == "prm" else str(names[n]) for n in t.reads())
                 out.append(f"{indent}{', '.join(locs)} = {self.alias(t)}({args})\n")
             names.update({n: f"t_{n}" for n in t.returns})
             for s, expr in t.adds:
-                value = substitute(expr, names)
+                value = substitute(expr, {k: str(v) for k, v in names.items()})
                 if acc_to is not None and s in first:
                     target = acc_to[0] if s == "acc.x" else acc_to[1]
                     out.append(f"{indent}{target} {'=' if first[s] else '+='} {value}\n")
@@ -180,17 +201,28 @@ class Emitter:
         return "".join(out)
 
 
-def usable(terms, on: str) -> list[PairTerm]:
+class _FieldRef:
+    """``field[ia]`` in the loop; declaring its array an argument of the pass when the code is written."""
+
+    def __init__(self, em: Emitter, field: str, index: str):
+        self.em, self.field, self.index = em, field, index
+
+    def __str__(self) -> str:
+        return f"{self.em.argument('field', self.field)}[{self.index}]"
+
+
+def usable(terms, on: str, fields=()) -> list[PairTerm]:
     """The terms acting on neighbour class ``on``, optional ones left out where a name they read is returned by
     no term before them."""
     kept, given = [], set()
     for t in ordered(terms):
         if on not in t.on:
             continue
-        missing = t.needs() - set(PAIR_NAMES) - given - set(t.returns)
+        own = {f"{f}_{s}" for f in fields for s in "ab"}
+        missing = t.needs() - set(PAIR_NAMES) - given - set(t.returns) - own
         if missing and t.optional:
             continue
-        t.check(given)
+        t.check(given | own)
         kept.append(t)
         given |= set(t.returns)
     return kept
@@ -203,19 +235,20 @@ def _acc_first(terms) -> list[PairTerm]:
     return acc + [t for t in terms if t not in acc]
 
 
-def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_kinds) -> tuple[str, list, list]:
+def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_kinds, fields=()):
     """(source of ``rates`` and, with carried boundary particles, ``carried_reaction``; import lines; classes the
-    source depends on) for the pair terms ``terms`` of the scene's components and ``wall_models`` in kind order
-    (kind k = index + 1, each adding its own terms in its branch)."""
-    em = Emitter(energy, "rates")
-    fluid = usable(terms, "fluid")
+    source depends on; the extra arguments both take after their fixed ones, :class:`Emitter`) for the pair
+    terms ``terms`` of the scene's components, ``wall_models`` in kind order (kind k = index + 1, each adding
+    its own terms in its branch) and the ``fields`` gather passes declared."""
+    em = Emitter(energy, "rates", fields)
+    fluid = usable(terms, "fluid", fields)
     used = {s for t in fluid for s, _ in t.adds}
     body = [em.terms(fluid, em.names(FLUID))]
     reaction = None
     for k, model in enumerate(wall_models, start=1):
         body.append(f"                        elif kb == {k}:\n")
         if k in carried_kinds:
-            pair = _acc_first(usable(terms, "carried"))
+            pair = _acc_first(usable(terms, "carried", fields))
             acc = [t for t in pair if any(s.startswith("acc.") for s, _ in t.adds)]
             rest = [t for t in pair if t not in acc]
             names = em.names(CARRIED)
@@ -224,8 +257,8 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
             used |= {s for t in pair for s, _ in t.adds}
             reaction = "".join(line[4:] + "\n" for line in head.splitlines())  # one loop level shallower
             continue
-        own = ordered(usable(terms, "wall") + (usable(terms, "pressure_wall") if model.in_pressure else [])
-                      + [t for t in model.pair_terms()])
+        own = ordered(usable(terms, "wall", fields) + (usable(terms, "pressure_wall", fields) if model.in_pressure
+                                                       else []) + [t for t in model.pair_terms()])
         branch = SEEN if model.in_pressure else f"{I}rhob = rhoa\n"
         if any({"vsx", "vsy"} & t.needs() for t in own):
             geom = "wn[ib, 0], wn[ib, 1], wd[ib]" if model.needs_geometry else "0.0, 0.0, 0.0"
@@ -243,7 +276,7 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
               + "".join(body) + tail)
     if reaction is not None:
         source += CARRIED_REACTION.replace("{PAIR}", reaction)
-    return source, em.imports, em.deps
+    return source.replace("{EXTRA}", em.signature()), em.imports, em.deps, em.extra
 
 
 DENSITY_RATE = '''
@@ -312,3 +345,68 @@ def density_rate_source(terms, *, body_force: bool) -> tuple[str, list, list]:
               .replace("{SAME}", block)
               .replace("{OTHERS}", em.terms(others, dict(DENSITY_NAMES), indent=" " * 24, sums={"drho": "drs"})))
     return source, em.imports, em.deps
+
+
+GATHER_PASS = '''
+@njit(parallel=True, cache=True)
+def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, m, kind, e{EXTRA}):
+    """{DOC}"""
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+            if kind[ia] != 0:
+{ZERO}                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            vxa = v[ia, 0]
+            vya = v[ia, 1]
+            rhoa = rho[ia]
+            pa = p[ia]
+            ma = m[ia]
+{INITS}{NEIGHBOURS}                        if kind[ib] != 0:
+                            continue
+                        r = math.sqrt(r2)
+                        F = kernel_F(r, hp)
+                        mb = m[ib]
+                        rhob = rho[ib]
+                        vx = vxa - v[ib, 0]
+                        vy = vya - v[ib, 1]
+{TERMS}            {RESULTS} = {FINISH}({ARGS})
+{STORE}'''
+
+#: the names a gather pass's terms and finish may read (fluid neighbours only)
+GATHER_NAMES = {k: v for k, v in {**COMMON, **FLUID}.items()
+                if k not in ("cs_a", "cs_b", "mu_a", "mu_b", "divv_a", "divv_b")}
+
+
+def gather_pass_source(gp, *, energy: bool):
+    """(source of ``pass_<name>``; import lines; classes; its extra arguments: the component's parameter row where
+    it has one, then its fields' arrays) for a component's :class:`quanta_sph.terms.GatherPass`."""
+    gp.check()
+    em = Emitter(energy, f"pass_{gp.name}")
+    if gp.prm:
+        em.argument("prm", gp.owner)
+    names = em.names({k: v for k, v in GATHER_NAMES.items()})
+    for n in ("cs_a", "cs_b", "mu_a", "mu_b", "divv_a", "divv_b"):
+        names.pop(n, None)
+    sums = {s: f"s_{s}" for s in gp.sums}
+    terms = []
+    for t in ordered(gp.terms):
+        t.check({n for u in terms for n in u.returns}, sums=gp.sums)
+        terms.append(t)
+    body = em.terms(terms, dict(names), indent=" " * 24, sums=sums)
+    finish = em.alias(PairTerm(gp.finish, gp.owner, gp.finish))
+    args = ", ".join(sums[n] if n in sums else (em.row(PairTerm("", gp.owner, None, prm="own")) if n == "prm"
+                                                else str(names[n])) for n in gp.finish_reads())
+    outs = [em.argument("field", f) for f, _ in gp.fields]
+    results = [f"res{i}" for i in range(len(outs))]
+    src = (GATHER_PASS.replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
+           .replace("{ZERO}", "".join(f"                {o}[ia] = 0.0\n" for o in outs))
+           .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
+           .replace("{TERMS}", body).replace("{RESULTS}", ", ".join(results))
+           .replace("{FINISH}", finish).replace("{ARGS}", args)
+           .replace("{STORE}", "".join(f"            {o}[ia] = {r}\n" for o, r in zip(outs, results)))
+           .replace("{EXTRA}", em.signature()))
+    return src, em.imports, em.deps, em.extra

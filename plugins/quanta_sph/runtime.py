@@ -81,6 +81,8 @@ class SPHRuntime(Phase):
         self.heat_prm = self.heat.prm() if self.heat is not None else _EMPTY1
         self.shifting = comps.get("shifting")
         self.smoothing = comps.get("smoothing_length")
+        #: components of slots this plugin does not know (a third party's pair terms and passes)
+        self.extra = list(getattr(cfg, "extra", []))
         self.xsph_prm = self.xsph.prm() if self.xsph is not None else _EMPTY1
         dx = cfg.spacing
         self.h = cfg.table.h_over_dx * dx
@@ -156,7 +158,8 @@ class SPHRuntime(Phase):
         st = self.store = ParticleStore(n)
         for name in ("x", "v", "a", "m", "rho", "drho", "p", "id", "set", "mat", "kind"):
             st.add_field(FIELDS[name])
-        self.needs_sound_speed = any(getattr(c, "needs_sound_speed", False) for c in (self.viscosity, self.heat))
+        self.needs_sound_speed = any(getattr(c, "needs_sound_speed", False)
+                                     for c in (self.viscosity, self.heat, *self.extra))
         if self.needs_sound_speed:
             st.add_field(FIELDS["cs"])
         if self.xsph is not None:
@@ -180,6 +183,11 @@ class SPHRuntime(Phase):
                 st.add_field(FIELDS[name])
         if cfg.zones:
             st.add_field(FIELDS["zone"])
+        self.own_fields = [f for c in self.extra for gp in c.passes() for f, _ in gp.fields]
+        for c in self.extra:
+            for gp in c.passes():
+                for f, desc in gp.fields:
+                    st.add_field(FieldSpec(f, (), np.float64, f"{desc} ({c.role}: {c.name})"))
         self.set_prm_rows = []
         i0 = 0
         set_index = 0
@@ -231,12 +239,14 @@ class SPHRuntime(Phase):
         for i, r in enumerate(self.set_prm_rows):
             self.set_prm[i, : len(r)] = r
         self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall",
-                                                           "a_carried", "f_react")]
+                                                           "a_carried", "f_react", *self.own_fields)]
 
-        source, deps = generate(self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force,
-                                self.xsph, self.energy, self.heat, self.shifting,
-                                variable_h=self.smoothing is not None, pressure_gradient=self.pressure_gradient,
-                                diffusion=self.diffusion, zones=bool(cfg.zones), materials=len(fluids))
+        source, deps, self.layout = generate(
+            self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force, self.xsph,
+            self.energy, self.heat, self.shifting, variable_h=self.smoothing is not None,
+            pressure_gradient=self.pressure_gradient, diffusion=self.diffusion, zones=bool(cfg.zones),
+            materials=len(fluids), extra=self.extra)
+        self._rows = {type(c): np.asarray(c.prm(), np.float64) for c in self.extra if hasattr(c, "prm")}
         self.source = source
         self.loops = Loops.generated(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
@@ -419,6 +429,19 @@ class SPHRuntime(Phase):
             c = st["kind"] == self.carried_kind
             st["m"][c] = st["rho"][c] * st["vol"][c]
 
+    def _extra_args(self, name: str) -> list:
+        """The arrays a generated pass takes after its fixed arguments (``self.layout``): its components' parameter
+        rows and the fields gather passes declared."""
+        st = self.store
+        return [self._rows[key] if kind == "prm" else st[key] for kind, key in self.layout.get(name, ())]
+
+    def _gather(self, name: str):
+        def run(dt=0.0):
+            st = self.store
+            getattr(self.mod, name)(*self._grid_args(), st["x"], st["v"], st["rho"], st["p"], st["m"], st["kind"],
+                                    st["e"] if self.energy is not None else _EMPTY1, *self._extra_args(name))
+        return run
+
     def _rates(self, dt=0.0):
         st = self.store
         divv_out = _EMPTY1
@@ -438,7 +461,7 @@ class SPHRuntime(Phase):
                        st["de"] if self.energy is not None else _EMPTY1,
                        divv_out,
                        st["dr_shift"] if self.shifting is not None else _EMPTY2,
-                       st["a_carried"] if self.carried_kind else _EMPTY2)
+                       st["a_carried"] if self.carried_kind else _EMPTY2, *self._extra_args("rates"))
         if self.heat is not None:
             st.swap("divv")
         if self.carried_kind:
@@ -446,7 +469,7 @@ class SPHRuntime(Phase):
                                       st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                                       st["mat"], self.eos_prm, self.mu_mat, self.visc_prm,
                                       st["e"] if self.energy is not None else _EMPTY1, st["v_wall"], self.carried_kind,
-                                      st["f_react"])
+                                      st["f_react"], *self._extra_args("rates"))
 
     def _correct(self, dt):
         st = self.store
@@ -514,8 +537,14 @@ class SPHRuntime(Phase):
             models = ", ".join(f"wall: {m.name}" for m in self.wall_models if m.extrapolates)
             out.append(Stage("sph", "eos", "wall_extrapolation", [models],
                              "wall p, rho and no-slip velocity from the fluid neighbours (Adami 2012)", self._wall_extrapolate))
+        for c in self.extra:
+            for gp in c.passes():
+                out.append(Stage("sph", "rates", f"pass_{gp.name}", [f"{c.role}: {c.name}"],
+                                 f"gather over fluid neighbours into {', '.join(f for f, _ in gp.fields)}",
+                                 self._gather(f"pass_{gp.name}")))
         terms = [names["pressure_gradient"]]
         terms += ([names["viscosity"]] if self.viscosity else []) + walls
+        terms += [f"{c.role}: {c.name}" for c in self.extra if c.pair_terms()]
         if self.energy is not None:
             terms.append(f"energy: {self.energy.name}")
         if self.heat is not None:

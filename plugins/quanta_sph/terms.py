@@ -18,6 +18,8 @@ import inspect
 import re
 from dataclasses import dataclass, field
 
+from quanta.component import Component
+
 #: the quantities a pair function may take, by name (a: the particle the pass gathers for, b: its neighbour)
 PAIR_NAMES = {
     "rx": "x_a - x_b, x component (m)", "ry": "x_a - x_b, y component (m)", "r2": "|x_ab|^2 (m^2)",
@@ -98,19 +100,21 @@ class PairTerm:
         """Every name the term reads: its function's parameters (less ``prm``) and its expressions' names."""
         return {n for n in self.reads() if n != "prm"} | {n for _, e in self.adds for n in names_in(e)}
 
-    def check(self, given=()) -> None:
+    def check(self, given=(), sums=None) -> None:
         """Raise ValueError, naming the term, if it reads a name the loop does not have (``given``: what the
-        terms before it return), adds to no known sum, or its parameter row and function disagree."""
+        terms before it return, and the fields gather passes declared), adds to none of ``sums`` (default
+        :data:`SUMS`), or its parameter row and function disagree."""
+        sums = SUMS if sums is None else sums
         known = set(PAIR_NAMES) | set(given) | set(self.returns)
         unknown = sorted(n for n in self.needs() if n not in known)
         if unknown:
             raise ValueError(f"pair term {self.name}: its function reads {unknown}, which the loop does not have "
                              f"(known: {', '.join(sorted(PAIR_NAMES))}, prm, and what earlier terms return: "
                              f"{', '.join(sorted(given)) or 'nothing'})")
-        bad = [s for s, _ in self.adds if s not in SUMS]
+        bad = [s for s, _ in self.adds if s not in sums]
         if bad:
-            raise ValueError(f"pair term {self.name}: adds to {bad}, not a sum of the passes (known: {', '.join(SUMS)})")
-        if ("prm" in self.reads()) != (self.prm is not None):
+            raise ValueError(f"pair term {self.name}: adds to {bad}, not a sum of its pass (known: {', '.join(sums)})")
+        if self.function is not None and ("prm" in self.reads()) != (self.prm is not None):
             raise ValueError(f"pair term {self.name}: its function {'reads' if self.prm is None else 'lacks'} prm "
                              f"but the declaration {'gives no' if self.prm is None else 'gives a'} parameter row")
         if not self.on or not set(self.on) <= set(NEIGHBOURS):
@@ -133,3 +137,62 @@ def substitute(expr: str, names: dict) -> str:
 def ordered(terms) -> list[PairTerm]:
     """``terms`` in the order they add to the sums (their ``order``, then the order given)."""
     return [t for _, _, t in sorted((t.order, i, t) for i, t in enumerate(terms))]
+
+
+@dataclass(frozen=True)
+class GatherPass:
+    """A pass of a component's own, run after the EOS and before the accelerations: for each fluid particle a,
+    sums over its fluid neighbours (``terms``, whose ``adds`` name the pass's ``sums``), then ``owner.finish``
+    (an ``@njit`` function of the sums by name, of a's quantities by their pair names, and of ``prm`` where the
+    pass has one) whose results are stored, one per name, in ``fields``: new per-particle fields (allocated only
+    when a scene names the component) that the terms of later passes read as ``<field>_a`` and ``<field>_b``.
+    Wall particles get 0 in these fields. ``fields`` pairs each name with its description and unit."""
+
+    name: str
+    owner: type
+    finish: str
+    sums: tuple[str, ...]
+    terms: tuple[PairTerm, ...]
+    fields: tuple[tuple[str, str], ...]
+    prm: bool = False
+
+    def finish_reads(self) -> tuple[str, ...]:
+        f = getattr(self.owner, self.finish)
+        return tuple(inspect.signature(getattr(f, "py_func", f)).parameters)
+
+    def check(self) -> None:
+        for t in self.terms:
+            bad = [s for s, _ in t.adds if s not in self.sums]
+            if bad:
+                raise ValueError(f"pass {self.name}: term {t.name} adds to {bad}, not a sum of the pass ({self.sums})")
+        unknown = [n for n in self.finish_reads() if n not in self.sums and n not in PAIR_NAMES and n != "prm"]
+        if unknown:
+            raise ValueError(f"pass {self.name}: its finish reads {unknown}: neither its sums {self.sums} nor a pair name")
+        clash = [f for f, _ in self.fields if f in PAIR_NAMES or not f.isidentifier()]
+        if clash:
+            raise ValueError(f"pass {self.name}: field names {clash} are taken or not identifiers")
+
+
+class TermComponent(Component):
+    """The base of a component that adds pair terms (and passes of its own) to the SPH loops from a slot the SPH
+    plugin does not know: its ``role`` is the ``[sph]`` key a scene names it under (``[sph] surface_tension =
+    {name = "...", ...}``). ``pair_terms()`` and ``passes()`` return its declarations; a term or pass whose
+    parameter row is ``"own"`` gets ``prm()``."""
+
+    def pair_terms(self) -> list[PairTerm]:
+        return []
+
+    def passes(self) -> list[GatherPass]:
+        return []
+
+    def prm(self):
+        import numpy as np
+
+        return np.zeros(1)
+
+
+def term_roles(registry, known=()) -> list[str]:
+    """The roles of installed :class:`TermComponent` classes other than ``known`` (the plugin's own slots): the
+    extra ``[sph]`` keys a scene may name."""
+    return sorted({e.component.role for e in registry.entries() if e.component.role not in known
+                   and issubclass(e.component, TermComponent)})
