@@ -23,6 +23,11 @@ def test_component_has_a_docs_page(entry):
     assert f"`{entry.name}`" in text
     for key in entry.component.Params.model_fields:
         assert f"`{key}`" in text, f"{page.name} does not document parameter {key!r}"
+    from quanta_sph.terms import describe
+
+    block = describe(entry.component.from_example(0))
+    assert block in text, (f"{page.name}: its pair terms are not those of the declaration; run "
+                           "python -m quanta_sph.terms docs/components")
 
 
 @pytest.mark.parametrize("model", [RunConfig, DomainConfig, TimeStepConfig, UniformParams, SPHTimeStep,

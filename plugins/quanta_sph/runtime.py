@@ -241,7 +241,7 @@ class SPHRuntime(Phase):
         self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall",
                                                            "a_carried", "f_react", *self.own_fields)]
 
-        source, deps, self.layout = generate(
+        source, deps, self.pass_args = generate(
             self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force, self.xsph,
             self.energy, self.heat, self.shifting, variable_h=self.smoothing is not None,
             pressure_gradient=self.pressure_gradient, diffusion=self.diffusion, zones=bool(cfg.zones),
@@ -430,10 +430,10 @@ class SPHRuntime(Phase):
             st["m"][c] = st["rho"][c] * st["vol"][c]
 
     def _extra_args(self, name: str) -> list:
-        """The arrays a generated pass takes after its fixed arguments (``self.layout``): its components' parameter
+        """The arrays a generated pass takes after its fixed arguments (``self.pass_args``): its components' parameter
         rows and the fields gather passes declared."""
         st = self.store
-        return [self._rows[key] if kind == "prm" else st[key] for kind, key in self.layout.get(name, ())]
+        return [self._rows[key] if kind == "prm" else st[key] for kind, key in self.pass_args.get(name, ())]
 
     def _gather(self, name: str):
         def run(dt=0.0):

@@ -196,3 +196,67 @@ def term_roles(registry, known=()) -> list[str]:
     extra ``[sph]`` keys a scene may name."""
     return sorted({e.component.role for e in registry.entries() if e.component.role not in known
                    and issubclass(e.component, TermComponent)})
+
+
+DOCS_BEGIN = "<!-- pair terms: from the declaration (python -m quanta_sph.terms docs/components rewrites this) -->"
+DOCS_END = "<!-- end of pair terms -->"
+
+
+def describe(component) -> str:
+    """The docs block of a component's pair terms and passes, from its declarations: what each reads, returns
+    and adds to, and where it acts ('' for a component without any)."""
+    terms = list(getattr(component, "pair_terms", list)())
+    passes = list(getattr(component, "passes", list)())
+    if not terms and not passes:
+        return ""
+    rows = ["| term | pass | acts on | reads | returns | adds |", "|---|---|---|---|---|---|"]
+
+    def row(t, passname):
+        reads = sorted(t.needs() - set(t.returns))
+        adds = "; ".join(f"{s} += {e}" for s, e in t.adds)
+        rows.append(f"| `{t.name}` | {passname} | {', '.join(sorted(t.on))} | {', '.join(reads) or '-'}"
+                    f"{' + prm' if t.prm else ''} | {', '.join(t.returns) or '-'} | `{adds}` |")
+
+    for t in terms:
+        row(t, "accelerations" if t.passname == "rates" else t.passname.replace("_", " "))
+    for gp in passes:
+        for t in gp.terms:
+            row(t, f"{gp.name} (its own)")
+    lines = [DOCS_BEGIN, "", "Pair terms (order of the additions: " +
+             ", ".join(f"`{t.name}` {t.order:g}" for t in terms) + "):", ""] + rows
+    for gp in passes:
+        lines += ["", f"Its pass `{gp.name}` (before the accelerations) stores "
+                      + ", ".join(f"`{f}` ({d})" for f, d in gp.fields) + f" from `{gp.finish}`."]
+    return "\n".join(lines + ["", DOCS_END])
+
+
+def rewrite_docs(folder) -> list[str]:
+    """Put :func:`describe` of every registered component into its docs page ``<role>-<name>.md`` (replacing
+    the block there, or appending it); returns the pages changed."""
+    from pathlib import Path
+
+    from quanta.registry import Registry
+
+    changed = []
+    for entry in Registry().entries():
+        block = describe(entry.component.from_example(0))
+        page = Path(folder) / f"{entry.role}-{entry.name}.md"
+        if not block or not page.exists():
+            continue
+        text = page.read_text(encoding="utf-8")
+        if DOCS_BEGIN in text:
+            head, rest = text.split(DOCS_BEGIN, 1)
+            new = head + block + rest.split(DOCS_END, 1)[1]
+        else:
+            new = text.rstrip("\n") + "\n\n" + block + "\n"
+        if new != text:
+            page.write_text(new, encoding="utf-8")
+            changed.append(page.name)
+    return changed
+
+
+if __name__ == "__main__":
+    import sys
+
+    for name in rewrite_docs(sys.argv[1] if len(sys.argv) > 1 else "docs/components"):
+        print("rewrote", name)
