@@ -49,7 +49,20 @@ class NumberDensityPush(TermComponent):
                          adds=(("acc.x", "c * rx"), ("acc.y", "c * ry")), prm="own")]
 
 
+@njit(cache=True)
+def lopsided_push(nd_a, F, prm):
+    return prm[0] * (2.0 / nd_a) * F
+
+
+class LopsidedPush(NumberDensityPush):
+    """The same with only a's number density: its pair forces are not equal and opposite (the suite must say so)."""
+
+    role = "test_lopsided"
+    name = "lopsided_push"
+    push = staticmethod(lopsided_push)
+
+
 class Plugin:
     @hookimpl
     def quanta_components(self):
-        return [NumberDensityPush]
+        return [NumberDensityPush, LopsidedPush]

@@ -72,3 +72,11 @@ def test_the_term_and_its_pass_add_what_they_declare(registry):
     push = np.stack([(c * d[..., 0]).sum(axis=1), (c * d[..., 1]).sum(axis=1)], axis=1)
     assert a - np.array([0.0, -9.81]) == pytest.approx(push, abs=1e-12 * np.abs(push).max() + 1e-15)
     assert np.abs(push).max() > 0
+
+
+def test_the_public_pair_term_suite_passes_a_conserving_term_and_catches_a_lopsided_one(registry):
+    from quanta_sph.testing import pair_terms
+
+    pair_terms.check_all(number_density_term.NumberDensityPush.from_example(0), registry=registry)
+    with pytest.raises(AssertionError, match="not equal and opposite"):
+        pair_terms.check_momentum(number_density_term.LopsidedPush.from_example(0), registry=registry)

@@ -36,6 +36,8 @@ class FillConfig(Params):
     rectangle: Box | None = Field(None, description="[[xmin, xmax], [ymin, ymax]] (m)")
     circle: CircleConfig | None = None
     spacing: float = Field(gt=0, description="lattice spacing dx (m)")
+    exclude: list[Box] = Field(default_factory=list, description="rectangles [[xmin, xmax], [ymin, ymax]] left out of "
+                                                                 "the fill (m): a fluid around another fluid's region")
 
     @model_validator(mode="after")
     def _one_shape(self):
@@ -43,6 +45,8 @@ class FillConfig(Params):
             raise ValueError("give exactly one of rectangle or circle")
         if self.rectangle is not None:
             check_box(self.rectangle, "rectangle")
+        for k, box in enumerate(self.exclude):
+            check_box(box, f"exclude[{k}]")
         return self
 
 
@@ -351,6 +355,8 @@ def validate_sph(sub: dict, core, registry, file: str):
                 problems.append(Problem(file, f"fluid[{i}].fill.circle", {"centre": list(c), "radius": r},
                                         f"the circle must lie inside [domain].box = {[list(b) for b in box]}"))
             pts = fill_circle(c, r, fill.spacing, origin=(bx0, by0))
+        for (ex0, ex1), (ey0, ey1) in fill.exclude:
+            pts = pts[~((pts[:, 0] > ex0) & (pts[:, 0] < ex1) & (pts[:, 1] > ey0) & (pts[:, 1] < ey1))]
         if len(pts) == 0:
             problems.append(Problem(file, f"fluid[{i}].fill", fill.model_dump(), "the region holds no lattice point at this spacing"))
         fluid_x.append(pts)

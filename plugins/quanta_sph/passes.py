@@ -120,7 +120,8 @@ def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h,
 #: the loop's expression of each pair name, the same in every branch
 COMMON = {"rx": "rx", "ry": "ry", "r2": "r2", "r": "r", "h": "hp", "F": "F", "W": "kernel_W(r, hp)",
           "m_a": "ma", "rho_a": "rhoa", "p_a": "pa", "cs_a": "{CA}", "mu_a": "mua", "m_b": "mb", "rho_b": "rhob",
-          "p_b": "p[ib]", "divv_a": "divv_in[ia]", "divv_b": "divv_in[ib]"}
+          "p_b": "p[ib]", "divv_a": "divv_in[ia]", "divv_b": "divv_in[ib]", "mat_a": "mata", "mat_b": "mat[ib]",
+          "vol_a": "(ma / rhoa)", "vol_b": "(mb / rhob)"}
 #: ... and what differs between fluid neighbours, fixed walls and carried boundary particles
 FLUID = {"cs_b": "{CB}", "mu_b": "mu_mat[mat[ib]]", "vx": "vx", "vy": "vy", "vsx": "vx", "vsy": "vy"}
 WALL = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])", "vsx": "(vxa - wvx)",
@@ -319,6 +320,7 @@ REFERENCE = '''\
 {GRAVITY}'''
 
 DENSITY_NAMES = {"rx": "rx", "ry": "ry", "r2": "r2", "h": "hp", "m_b": "mb", "rho_a": "rhoa", "rho_b": "rhob",
+                 "mat_a": "mata", "mat_b": "mat[ib]",
                  "vr": "((vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry)", "vol_b": "(mb / rhob)",
                  "rho0_a": "rho0a", "c0_a": "ca", "drho_hydro": "(-rho0a * (gx * rx + gy * ry) / (ca * ca))",
                  "F": "kernel_F(math.sqrt(r2), hp)", "W": "kernel_W(math.sqrt(r2), hp)"}
@@ -349,7 +351,7 @@ def density_rate_source(terms, *, body_force: bool) -> tuple[str, list, list]:
 
 GATHER_PASS = '''
 @njit(parallel=True, cache=True)
-def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, m, kind, e{EXTRA}):
+def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, m, kind, mat, e{EXTRA}):
     """{DOC}"""
     for k in prange(ncx * ncy):
         c = corder[k]  # cells in an order that gives each thread its share of the particles
@@ -365,6 +367,7 @@ def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, 
             rhoa = rho[ia]
             pa = p[ia]
             ma = m[ia]
+            mata = mat[ia]
 {INITS}{NEIGHBOURS}                        if kind[ib] != 0:
                             continue
                         r = math.sqrt(r2)
@@ -379,6 +382,10 @@ def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, 
 #: the names a gather pass's terms and finish may read (fluid neighbours only)
 GATHER_NAMES = {k: v for k, v in {**COMMON, **FLUID}.items()
                 if k not in ("cs_a", "cs_b", "mu_a", "mu_b", "divv_a", "divv_b")}
+
+
+#: what a gather pass's finish may read besides its sums and prm: particle a's own quantities
+FINISH_NAMES = {"h": "{HA}", "m_a": "ma", "rho_a": "rhoa", "p_a": "pa", "mat_a": "mata", "vol_a": "(ma / rhoa)"}
 
 
 def gather_pass_source(gp, *, energy: bool):
@@ -398,8 +405,9 @@ def gather_pass_source(gp, *, energy: bool):
         terms.append(t)
     body = em.terms(terms, dict(names), indent=" " * 24, sums=sums)
     finish = em.alias(PairTerm(gp.finish, gp.owner, gp.finish))
+    at_a = {**FINISH_NAMES, "e_a": "e[ia]" if energy else "0.0"}
     args = ", ".join(sums[n] if n in sums else (em.row(PairTerm("", gp.owner, None, prm="own")) if n == "prm"
-                                                else str(names[n])) for n in gp.finish_reads())
+                                                else at_a[n]) for n in gp.finish_reads())
     outs = [em.argument("field", f) for f, _ in gp.fields]
     results = [f"res{i}" for i in range(len(outs))]
     src = (GATHER_PASS.replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")

@@ -439,7 +439,7 @@ class SPHRuntime(Phase):
         def run(dt=0.0):
             st = self.store
             getattr(self.mod, name)(*self._grid_args(), st["x"], st["v"], st["rho"], st["p"], st["m"], st["kind"],
-                                    st["e"] if self.energy is not None else _EMPTY1, *self._extra_args(name))
+                                    st["mat"], st["e"] if self.energy is not None else _EMPTY1, *self._extra_args(name))
         return run
 
     def _rates(self, dt=0.0):

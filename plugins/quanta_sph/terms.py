@@ -37,7 +37,8 @@ PAIR_NAMES = {
     "vsx": "v_a minus the velocity b shows viscous terms, x (m/s; a wall: its no-slip or free-slip velocity)",
     "vsy": "the same, y (m/s)",
     "vr": "v_ab . x_ab (m^2/s)",
-    "vol_b": "m_b / rho_b, the area of b (m^2 per m)",
+    "mat_a": "index of a's fluid (0, 1, ... in the order of the [[fluid]] tables)", "mat_b": "that of b (a wall: its fluid's)",
+    "vol_a": "m_a / rho_a, the area of a (m^2 per m)", "vol_b": "m_b / rho_b, the area of b (m^2 per m)",
     "rho0_a": "reference density of a's fluid (kg/m^3)", "c0_a": "reference sound speed of a's fluid (m/s)",
     "drho_hydro": "the hydrostatic density step from a to b, rho0_a (g . x_ba) / c0_a^2 (kg/m^3; 0 without a "
                   "body force)",
@@ -165,9 +166,11 @@ class GatherPass:
             bad = [s for s, _ in t.adds if s not in self.sums]
             if bad:
                 raise ValueError(f"pass {self.name}: term {t.name} adds to {bad}, not a sum of the pass ({self.sums})")
-        unknown = [n for n in self.finish_reads() if n not in self.sums and n not in PAIR_NAMES and n != "prm"]
+        own = ("h", "m_a", "rho_a", "p_a", "e_a", "mat_a", "vol_a")
+        unknown = [n for n in self.finish_reads() if n not in self.sums and n not in own and n != "prm"]
         if unknown:
-            raise ValueError(f"pass {self.name}: its finish reads {unknown}: neither its sums {self.sums} nor a pair name")
+            raise ValueError(f"pass {self.name}: its finish reads {unknown}: neither its sums {self.sums} nor one of "
+                             f"a's own quantities {own} or prm")
         clash = [f for f, _ in self.fields if f in PAIR_NAMES or not f.isidentifier()]
         if clash:
             raise ValueError(f"pass {self.name}: field names {clash} are taken or not identifiers")

@@ -11,7 +11,7 @@ hook, so ``Registry().conformance_suites()[role]`` finds them::
 """
 from quanta.testing import Suite
 
-from . import density, energy, eos, kernels, misc, pressure, scenes, viscosity, walls, zones
+from . import density, energy, eos, kernels, misc, pair_terms, pressure, scenes, viscosity, walls, zones
 
 #: every SPH role and the suite that checks its components: ``SUITES[role].check_all(component)``
 SUITES = {
@@ -32,4 +32,5 @@ SUITES = {
     "open_boundary": zones,
 }
 
-__all__ = ["SUITES", "kernels", "eos", "density", "pressure", "energy", "viscosity", "walls", "misc", "scenes", "zones"]
+__all__ = ["SUITES", "kernels", "eos", "density", "pressure", "energy", "viscosity", "walls", "misc", "scenes", "zones",
+           "pair_terms"]

@@ -1,0 +1,51 @@
+"""examples/third_party_surface_tension (quanta-surface-tension): surface tension from outside, installed as a
+package (what `pip install examples/third_party_surface_tension` leaves), with no change to quanta.
+
+The coarse drop (R/dx = 11.3, to t = 1.5 s) has its pressure jump at -4.5 % of Laplace's sigma / R and its
+outermost particle within 0.24 dx of the circle (README: the resolution study); the bounds below are far from
+what round-off moves."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from conftest import install_example_package
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "third_party_surface_tension"
+
+
+@pytest.fixture
+def installed(tmp_path, monkeypatch):
+    forget = install_example_package(tmp_path, monkeypatch, EXAMPLE / "src", "quanta-surface-tension",
+                                     "quanta_surface_tension", "surface_tension")
+    yield
+    forget()
+
+
+def test_the_package_registers_its_term_and_passes_the_public_pair_term_suite(installed):
+    from quanta.registry import Registry
+
+    reg = Registry()
+    entry = next(e for e in reg.entries("surface_tension"))
+    assert entry.name == "surface_stress" and entry.distribution == "quanta-surface-tension"
+    reg.conformance_suites()["surface_tension"].check_all(entry.component.from_example(0), registry=reg)
+
+
+def test_a_square_drop_becomes_a_circle_with_the_laplace_pressure_jump(installed, tmp_path):
+    import importlib.util
+
+    from quanta.scene import load_scene
+    from quanta.simulation import Simulation
+
+    out = tmp_path / "drop.h5"
+    Simulation(load_scene(EXAMPLE / "drop.toml", overrides=[
+        "fluid.outer.fill.spacing=0.025", "fluid.drop.fill.spacing=0.025", "run.end_time=1.5",
+        "run.threads=1"])).run(output=out)
+    spec = importlib.util.spec_from_file_location("surface_tension_compare", EXAMPLE / "compare.py")
+    compare = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(compare)
+    f = compare.figures(out)
+    assert abs(f["jump_error"]) < 0.10, f
+    assert abs(f["shape"]) < 1.0, f        # a square of this area starts 2.5 spacings beyond the circle
+    assert f["spurious"] < 1e-2, f
