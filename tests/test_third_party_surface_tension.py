@@ -1,9 +1,10 @@
 """examples/third_party_surface_tension (quanta-surface-tension): surface tension from outside, installed as a
 package (what `pip install examples/third_party_surface_tension` leaves), with no change to quanta.
 
-The coarse drop (R/dx = 11.3, to t = 1.5 s) has its pressure jump at -4.5 % of Laplace's sigma / R and its
-outermost particle within 0.24 dx of the circle (README: the resolution study); the bounds below are far from
-what round-off moves."""
+The coarse drop (R/dx = 11.3, to t = 1.5 s, the jump still settling) has its pressure jump at -6.8 % of
+Laplace's sigma / R, its outermost particle 0.10 dx inside the circle and its largest speed 6.3e-4 sigma / mu
+(README: the resolution study, within 0.4 % at R/dx 22.6 and 33.9); the bounds below are far from what
+round-off moves."""
 from __future__ import annotations
 
 from pathlib import Path

@@ -12,6 +12,15 @@ from __future__ import annotations
 
 from .terms import PAIR_NAMES, PairTerm, ordered, substitute
 
+#: the loop over the cells (in the order that balances the threads) and over particle a in each
+CELL_LOOP = """\
+    for k in prange(ncx * ncy):
+        c = corder[k]  # cells in an order that gives each thread its share of the particles
+        cx = c % ncx
+        cy = c // ncx
+        for ia in range(cell_start[c], cell_start[c + 1]):
+"""
+
 #: a's sums in the loop, by the name terms add to
 SUM_LOCALS = {"acc.x": "axs", "acc.y": "ays", "de": "des", "divv": "dvs", "xsph.x": "xsx", "xsph.y": "xsy",
               "shift.x": "shx", "shift.y": "shy"}
@@ -20,12 +29,7 @@ RATES_HEAD = '''
 @njit(parallel=True, cache=True)
 def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
           mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac{EXTRA}):
-    for k in prange(ncx * ncy):
-        c = corder[k]  # cells in an order that gives each thread its share of the particles
-        cx = c % ncx
-        cy = c // ncx
-        for ia in range(cell_start[c], cell_start[c + 1]):
-            ka = kind[ia]
+{CELL_LOOP}            ka = kind[ia]
             if ka != 0:
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
@@ -272,7 +276,7 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
     stores = "".join(v for s, v in STORES.items() if s in used)
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force else "").replace(
         "{STORES}", ("                ac[ia, 0] = amx\n                ac[ia, 1] = amy\n" if carried_kinds else "") + stores)
-    source = (RATES_HEAD.replace("{INITS}", inits)
+    source = (RATES_HEAD.replace("{CELL_LOOP}", CELL_LOOP).replace("{INITS}", inits)
               .replace("{CARRIED_INIT}", "            amx = 0.0\n            amy = 0.0\n" if carried_kinds else "")
               + "".join(body) + tail)
     if reaction is not None:
@@ -286,12 +290,7 @@ def density_rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh
                   evolves, bf_prm, diff_prm, drho):
     """d(rho_a)/dt of fluid particles and evolving wall particles, from the velocities of the
     half step (the leapfrog treats rho like a position: see integrate.py)."""
-    for k in prange(ncx * ncy):
-        c = corder[k]  # cells in an order that gives each thread its share of the particles
-        cx = c % ncx
-        cy = c // ncx
-        for ia in range(cell_start[c], cell_start[c + 1]):
-            ka = kind[ia]
+{CELL_LOOP}            ka = kind[ia]
             if evolves[ka] == 0:
                 drho[ia] = 0.0
                 continue
@@ -343,7 +342,7 @@ def density_rate_source(terms, *, body_force: bool) -> tuple[str, list, list]:
     if same:
         block = ("                        if ka == 0 and kb == 0 and mat[ib] == mata:\n"
                  + em.terms(same, dict(DENSITY_NAMES), sums={"drho": "drs"}))
-    source = (DENSITY_RATE.replace("{REFERENCE}", REFERENCE.replace("{GRAVITY}", gravity) if reference else "")
+    source = (DENSITY_RATE.replace("{CELL_LOOP}", CELL_LOOP).replace("{REFERENCE}", REFERENCE.replace("{GRAVITY}", gravity) if reference else "")
               .replace("{SAME}", block)
               .replace("{OTHERS}", em.terms(others, dict(DENSITY_NAMES), indent=" " * 24, sums={"drho": "drs"})))
     return source, em.imports, em.deps
@@ -353,12 +352,7 @@ GATHER_PASS = '''
 @njit(parallel=True, cache=True)
 def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, m, kind, mat, e{EXTRA}):
     """{DOC}"""
-    for k in prange(ncx * ncy):
-        c = corder[k]  # cells in an order that gives each thread its share of the particles
-        cx = c % ncx
-        cy = c // ncx
-        for ia in range(cell_start[c], cell_start[c + 1]):
-            if kind[ia] != 0:
+{CELL_LOOP}            if kind[ia] != 0:
 {ZERO}                continue
             xa = x[ia, 0]
             ya = x[ia, 1]
@@ -410,7 +404,7 @@ def gather_pass_source(gp, *, energy: bool):
                                                 else at_a[n]) for n in gp.finish_reads())
     outs = [em.argument("field", f) for f, _ in gp.fields]
     results = [f"res{i}" for i in range(len(outs))]
-    src = (GATHER_PASS.replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
+    src = (GATHER_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
            .replace("{ZERO}", "".join(f"                {o}[ia] = 0.0\n" for o in outs))
            .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
            .replace("{TERMS}", body).replace("{RESULTS}", ", ".join(results))

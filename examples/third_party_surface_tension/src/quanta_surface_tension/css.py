@@ -1,9 +1,10 @@
 """The continuum surface stress (Lafaurie et al. 1994; in SPH, Hu & Adams 2006, J. Comput. Phys. 213, 844-861).
 
 The colour c of a particle is the index of its fluid (0 or 1: a scene of two fluids). Its gradient, from the
-pass ``colour_gradient`` (Morris 2000's difference form),
+pass ``colour_gradient`` (Morris 2000's difference form, with the kernel-gradient correction of Bonet &
+Lok 1999),
 
-    grad c_a = sum_b V_b (c_b - c_a) grad_a W_ab,
+    grad c_a = L_a^-1 sum_b V_b (c_b - c_a) grad_a W_ab,   L_a = sum_b V_b x_ba grad_a W_ab,
 
 gives the stress of the interface, trace-free in two dimensions,
 
@@ -30,8 +31,13 @@ from quanta_sph.terms import GatherPass, PairTerm, TermComponent
 
 
 @njit(cache=True)
-def stress(gx, gy, h, prm):
-    """(T_xx, T_xy) of the interface from the colour gradient (T_yy = -T_xx)."""
+def stress(gx, gy, lxx, lxy, lyy, h, prm):
+    """(T_xx, T_xy) of the interface (T_yy = -T_xx) from the colour gradient, corrected by the inverse of
+    L = sum_b V_b x_ba grad_a W_ab (the identity for a full, ordered neighbourhood: a gradient exact for a
+    linear field however the particles lie)."""
+    det = lxx * lyy - lxy * lxy
+    if abs(det) > 1e-6:
+        gx, gy = (lyy * gx - lxy * gy) / det, (lxx * gy - lxy * gx) / det
     g = math.sqrt(gx * gx + gy * gy)
     if g * h < prm[1]:
         return 0.0, 0.0
@@ -69,8 +75,11 @@ class SurfaceStress(TermComponent):
 
     def passes(self) -> list[GatherPass]:
         gradient = PairTerm("surface_tension.colour_gradient", None, None,
-                            adds=(("gx", "vol_b * (mat_b - mat_a) * F * rx"), ("gy", "vol_b * (mat_b - mat_a) * F * ry")))
-        return [GatherPass("colour_gradient", type(self), "stress", sums=("gx", "gy"), terms=(gradient,),
+                            adds=(("gx", "vol_b * (mat_b - mat_a) * F * rx"), ("gy", "vol_b * (mat_b - mat_a) * F * ry"),
+                                  ("lxx", "-(vol_b * F * rx * rx)"), ("lxy", "-(vol_b * F * rx * ry)"),
+                                  ("lyy", "-(vol_b * F * ry * ry)")))
+        return [GatherPass("colour_gradient", type(self), "stress", sums=("gx", "gy", "lxx", "lxy", "lyy"),
+                           terms=(gradient,),
                            fields=(("txx", "interface stress T_xx = -T_yy (Pa m)"),
                                    ("txy", "interface stress T_xy (Pa m)")), prm=True)]
 
