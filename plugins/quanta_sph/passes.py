@@ -1,4 +1,5 @@
-"""The accelerations pass, generated from the pair terms the scene's components declare (:mod:`.terms`).
+"""The SPH passes generated from the pair terms the scene's components declare (:mod:`.terms`): the
+accelerations pass, the density-rate pass and the gather passes components declare for themselves.
 
 ``rates_source`` writes the body of ``rates`` (one gather loop: for each fluid particle a, its sums over its
 neighbours b, one branch per neighbour class: fluid, each wall model's particles, carried boundary particles)
@@ -196,7 +197,7 @@ class Emitter:
                 out.append(f"{indent}{', '.join(locs)} = {self.alias(t)}({args})\n")
             names.update({n: f"t_{n}" for n in t.returns})
             for s, expr in t.adds:
-                value = substitute(expr, {k: str(v) for k, v in names.items()})
+                value = substitute(expr, names)
                 if acc_to is not None and s in first:
                     target = acc_to[0] if s == "acc.x" else acc_to[1]
                     out.append(f"{indent}{target} {'=' if first[s] else '+='} {value}\n")

@@ -132,7 +132,7 @@ def names_in(expr: str) -> set[str]:
 
 def substitute(expr: str, names: dict) -> str:
     """``expr`` with each identifier in ``names`` replaced by its loop expression."""
-    return _NAME.sub(lambda m: names.get(m.group(0), m.group(0)), expr)
+    return _NAME.sub(lambda m: str(names[m.group(0)]) if m.group(0) in names else m.group(0), expr)
 
 
 def ordered(terms) -> list[PairTerm]:
