@@ -1,13 +1,13 @@
 """Source of the SPH hot loops, specialised to the components a scene names.
 
 The generated module imports each component's ``@njit`` scalar functions by their
-module path and calls them from fused loops written once here:
+module path and calls them from fused loops:
 
-* ``density_rates`` (density schemes of kind ``rate``): a gather pass for d(rho)/dt of each
-  fluid particle and evolving wall particle, run before the EOS;
-* ``rates``: one gather pass over the cell list: for each fluid particle a its acceleration
-  (and energy rate, XSPH correction, shift) from every neighbour (race-free, bitwise
-  deterministic; no pair writes both ends);
+* ``density_rates`` and ``rates`` (the accelerations, with the energy rate, XSPH correction and shift), and
+  ``carried_reaction``: written by :mod:`quanta_sph.passes` from the pair terms the components declare
+  (race-free, bitwise deterministic gathers; no pair writes both ends), and ``pass_<name>`` for each gather
+  pass a component declares for itself;
+* here, as templates: ``density_sum``/``density_shepard``, ``wall_extrapolate``, ``zone_gather``;
 * ``pressure``: the EOS over all particles (and the sound speed, where a term needs it);
 * ``limits``: the largest speed, sound speed and acceleration (for the time step).
 
@@ -259,7 +259,7 @@ def zone_gather(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, 
 def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph=None, energy=None,
              heat=None, shifting=None, variable_h=False, *, pressure_gradient, diffusion=None,
              zones=False, materials=2, extra=()) -> tuple[str, list, dict]:
-    """Source of the module for these components; returns ``(source, classes it depends on)``.
+    """Source of the module for these components; returns ``(source, classes it depends on, extra arguments)``.
 
     ``wall_models``: the wall component instances in kind order (kind k = index + 1);
     ``body_force``: a body-force component, or None for none; ``zones``: add the open-boundary gather;
