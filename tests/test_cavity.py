@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from conftest import load_example
-from quanta_sph.cavity_fd import solve_cavity
+from quanta_reference.cavity_fd import solve_cavity
 
 compare = load_example("cavity")
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quanta_sph.exact import poiseuille_startup, relative_l2
+from quanta_reference.exact import poiseuille_startup, relative_l2
 
 from conftest import load_example
 

@@ -4,7 +4,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quanta_sph.exact import riemann_exact
+from quanta_reference.exact import riemann_exact
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "shock_tube"
 

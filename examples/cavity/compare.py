@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 import quanta
-from quanta_sph.cavity_fd import read_table, solve_cavity
-from quanta_sph.exact import sph_interpolate
+from quanta_reference.cavity_fd import read_table, solve_cavity
+from quanta_reference.exact import sph_interpolate
 
 HERE = Path(__file__).resolve().parent
 U_TABLE = read_table(HERE / "ghia1982_table1_u_vertical_centreline.csv")
@@ -62,7 +62,7 @@ def fd_reference(re, n=128):
 
     path = cache_dir().parent / f"cavity_fd_re{re:g}_n{n}.npz"
     if path.exists():
-        from quanta_sph.cavity_fd import CavitySolution
+        from quanta_reference.cavity_fd import CavitySolution
 
         d = np.load(path)
         sol = CavitySolution(n, re, d["x"], d["psi"], d["omega"], d["u"], d["v"], int(d["steps"]), float(d["residual"]))

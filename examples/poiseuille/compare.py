@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import quanta
-from quanta_sph.exact import poiseuille_startup, relative_l2
+from quanta_reference.exact import poiseuille_startup, relative_l2
 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scene.toml"

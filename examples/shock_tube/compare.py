@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import quanta
-from quanta_sph.exact import riemann_exact
+from quanta_reference.exact import riemann_exact
 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scene.toml"

@@ -138,7 +138,7 @@ def sph_interpolate(x, values, m, rho, points, h, kernel=None):
     from scipy.spatial import cKDTree
 
     if kernel is None:
-        from .kernels import CubicSpline as kernel
+        from quanta_sph.kernels import CubicSpline as kernel
     tree = cKDTree(x)
     vol = m / rho
     vals = np.asarray(values, float)
