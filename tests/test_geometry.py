@@ -1,6 +1,6 @@
 import numpy as np
 
-from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
+from quanta_sph.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
 
 
 def test_rectangle_lattice():

@@ -72,3 +72,26 @@ def test_bad_return_is_reported():
 
     with pytest.raises(RegistryError, match="expected a quanta.component.Component subclass"):
         Registry(entry_points=False, plugins=[Bad()])
+
+
+class _OtherDefault(Component):
+    role = "body_force"
+    name = "other_default"
+    summary = "a second component claiming to be the body force's default"
+    role_default = True
+
+
+class _OtherDefaultPlugin:
+    @hookimpl
+    def quanta_components(self):
+        return [_OtherDefault]
+
+
+def test_a_slot_table_without_a_name_takes_its_roles_declared_default_and_two_defaults_need_a_name(channel_toml):
+    from quanta.errors import SceneError
+    from quanta.scene import load_scene_text
+
+    text = channel_toml
+    assert load_scene_text(text, "channel.toml").slots["body_force"].name == "uniform"
+    with pytest.raises(SceneError, match="each declare themselves the default body_force"):
+        load_scene_text(text, "channel.toml", registry=Registry(plugins=[_OtherDefaultPlugin()]))

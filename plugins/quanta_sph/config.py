@@ -15,11 +15,11 @@ from pydantic import Field, field_validator, model_validator
 
 from quanta.component import Params
 from quanta.errors import MISSING, Problem
-from quanta.geometry import box_layers, fill_circle, fill_rectangle, plane_layers
 from quanta.memory import Budget, grid_too_large, refusal
 from quanta.scene.schema import Box, Name, Pair, check_box
 from quanta.scene.validate import check_expressions, list_of_tables, validate_model, validate_slot, validate_slots
 
+from .geometry import box_layers, fill_circle, fill_rectangle, plane_layers
 from .terms import term_roles
 
 SIDES = ("left", "right", "bottom", "top")

@@ -29,6 +29,8 @@ class UniformBodyForce(Component):
     role = "body_force"
     name = "uniform"
     summary = "uniform body force (gravity, driving pressure gradient)"
+    #: what a [body_force] table without a name gets (the core knows no body force of its own)
+    role_default = True
     Params = UniformParams
     examples = [{"acceleration": [2e-4, 0.0]}, {"acceleration": [0.0, -9.81]}]
     accel = staticmethod(uniform_accel)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import Problem, SceneError
+from ..errors import MISSING, Problem, SceneError
 from ..registry import Registry
 from .schema import CORE_KEYS, SLOT_KEYS, CoreConfig
 from .validate import validate_model, validate_slot
@@ -116,13 +116,20 @@ def _build(data: dict, text: str, file: str, registry: Registry | None, override
     core, core_problems = validate_model(core_raw, CoreConfig, "", file)
     problems += core_problems
     slots: dict[str, Any] = {}
-    for key, (role, default) in SLOT_KEYS.items():
+    for key, role in SLOT_KEYS.items():
         raw = current.get(key)
         if raw is None:
             slots[key] = None
             continue
+        defaults = [e.name for e in registry.entries(role) if getattr(e.component, "role_default", False)]
         if isinstance(raw, dict) and "name" not in raw:
-            raw = {"name": default, **raw}
+            if len(defaults) > 1:
+                problems.append(Problem(file, f"{key}.name", MISSING, f"required here: {', '.join(defaults)} each "
+                                        f"declare themselves the default {role}; name one"))
+                slots[key] = None
+                continue
+            if defaults:
+                raw = {"name": defaults[0], **raw}
         slots[key], slot_problems = validate_slot(raw, role, key, registry, file)
         problems += slot_problems
 

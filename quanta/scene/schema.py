@@ -109,7 +109,8 @@ class CoreConfig(Params):
     time_step: TimeStepConfig = Field(default_factory=TimeStepConfig)
 
 
-#: core tables that are slot tables: key -> (role, default component name)
-SLOT_KEYS = {"body_force": ("body_force", "uniform")}
+#: core tables that are slot tables: key -> role (a table without a name gets the component of that role that
+#: declares itself its role's default, ``role_default = True``, if an installed plugin has one)
+SLOT_KEYS = {"body_force": "body_force"}
 
 CORE_KEYS = tuple(CoreConfig.model_fields) + tuple(SLOT_KEYS)
