@@ -27,8 +27,9 @@ CASES = {
     "lock_exchange": ("examples/lock_exchange/scene.toml", []),                       # two fluids, Adami walls
     "cavity": ("examples/cavity/re100.toml", []),                                     # Morris walls, shifting
     "buoyancy": ("examples/buoyancy/scene.toml", []),                                 # carried boundary particles
-    "gas_cylinder": ("examples/gas_cylinder/scene.toml", ["fluid.air.fill.spacing=0.016"]),  # gas, heat, repulsive
-    "body_frame": ("examples/gas_cylinder/body_frame.toml", ["fluid.air.fill.spacing=0.016"]),  # varying h, zones
+    # gas, heat, carried particles, varying h, zones (the paper's moving disc adds only its repulsive walls, which
+    # the channel below has: left out of the default suite for its compile time; every example passed, docs/design.md)
+    "body_frame": ("examples/gas_cylinder/body_frame.toml", ["fluid.air.fill.spacing=0.016"]),
     "channel_xsph": (None, ['sph.velocity_correction={name = "xsph"}', 'wall.bottom.model={name = "free_slip"}',
                             'wall.top.model={name = "repulsive"}']),
 }
