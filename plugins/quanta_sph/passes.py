@@ -22,6 +22,18 @@ CELL_LOOP = """\
         for ia in range(cell_start[c], cell_start[c + 1]):
 """
 
+#: particle a's own quantities, loaded once before its neighbour loop
+A_LOADS = """\
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            vxa = v[ia, 0]
+            vya = v[ia, 1]
+            rhoa = rho[ia]
+            pa = p[ia]
+            ma = m[ia]
+            mata = mat[ia]
+"""
+
 #: a's sums in the loop, by the name terms add to
 SUM_LOCALS = {"acc.x": "axs", "acc.y": "ays", "de": "des", "divv": "dvs", "xsph.x": "xsx", "xsph.y": "xsy",
               "shift.x": "shx", "shift.y": "shy"}
@@ -35,15 +47,7 @@ def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp
                 acc[ia, 0] = 0.0
                 acc[ia, 1] = 0.0
                 continue
-            xa = x[ia, 0]
-            ya = x[ia, 1]
-            vxa = v[ia, 0]
-            vya = v[ia, 1]
-            rhoa = rho[ia]
-            pa = p[ia]
-            ma = m[ia]
-            mata = mat[ia]
-            mua = mu_mat[mata]
+{A_LOADS}            mua = mu_mat[mata]
 {INITS}{CARRIED_INIT}{NEIGHBOURS}                        kb = kind[ib]
                         r = math.sqrt(r2)
                         F = kernel_F(r, hp)
@@ -277,7 +281,7 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
     stores = "".join(v for s, v in STORES.items() if s in used)
     tail = RATES_TAIL.replace("{BODY}\n", BODY if body_force else "").replace(
         "{STORES}", ("                ac[ia, 0] = amx\n                ac[ia, 1] = amy\n" if carried_kinds else "") + stores)
-    source = (RATES_HEAD.replace("{CELL_LOOP}", CELL_LOOP).replace("{INITS}", inits)
+    source = (RATES_HEAD.replace("{CELL_LOOP}", CELL_LOOP).replace("{A_LOADS}", A_LOADS).replace("{INITS}", inits)
               .replace("{CARRIED_INIT}", "            amx = 0.0\n            amy = 0.0\n" if carried_kinds else "")
               + "".join(body) + tail)
     if reaction is not None:
@@ -355,15 +359,7 @@ def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, 
     """{DOC}"""
 {CELL_LOOP}            if kind[ia] != 0:
 {ZERO}                continue
-            xa = x[ia, 0]
-            ya = x[ia, 1]
-            vxa = v[ia, 0]
-            vya = v[ia, 1]
-            rhoa = rho[ia]
-            pa = p[ia]
-            ma = m[ia]
-            mata = mat[ia]
-{INITS}{NEIGHBOURS}                        if kind[ib] != 0:
+{A_LOADS}{INITS}{NEIGHBOURS}                        if kind[ib] != 0:
                             continue
                         r = math.sqrt(r2)
                         F = kernel_F(r, hp)
@@ -405,7 +401,7 @@ def gather_pass_source(gp, *, energy: bool):
                                                 else at_a[n]) for n in gp.finish_reads())
     outs = [em.argument("field", f) for f, _ in gp.fields]
     results = [f"res{i}" for i in range(len(outs))]
-    src = (GATHER_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
+    src = (GATHER_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{A_LOADS}", A_LOADS).replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
            .replace("{ZERO}", "".join(f"                {o}[ia] = 0.0\n" for o in outs))
            .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
            .replace("{TERMS}", body).replace("{RESULTS}", ", ".join(results))
