@@ -291,21 +291,21 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     carried = [k for k, model in seen.items() if getattr(model, "carried", False)]
     terms = [t for c in (pressure_gradient, energy, heat, xsph, shifting, viscosity) if c is not None
              for t in c.pair_terms()]
-    own = [(p, i) for i, c in enumerate(extra) for p in getattr(c, "passes", list)()]
-    fields = [f for p, _ in own for f, _ in p.fields]
-    terms += [t for c in extra for t in getattr(c, "pair_terms", list)()]
+    own = [p for c in extra for p in c.passes()]
+    fields = [f for p in own for f, _ in p.fields]
+    terms += [t for c in extra for t in c.pair_terms()]
     source, more, owners, rates_extra = rates_source(terms, wall_models, energy=energy is not None,
                                                      body_force=body_force is not None, carried_kinds=carried,
                                                      fields=fields)
     imports += more
     deps += owners
-    layout = {"rates": rates_extra}
-    for p, i in own:
+    pass_args = {"rates": rates_extra}
+    for p in own:
         src, more, owners, args = gather_pass_source(p, energy=energy is not None)
         source += src
         imports += more
         deps += owners
-        layout[f"pass_{p.name}"] = args
+        pass_args[f"pass_{p.name}"] = args
     source = source.replace("{NEIGHBOURS}", NEIGHBOURS)
     sound = any(getattr(c, "needs_sound_speed", False) for c in (viscosity, heat, *extra) if c is not None)
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
@@ -356,4 +356,4 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     if materials == 1:  # one fluid: every material index (walls take their fluid's) is 0
         source = source.replace("mat[ia]", "0").replace("mat[ib]", "0")
     source = HEADER.format(imports="\n".join(imports)) + eos_src + source
-    return source, deps, layout
+    return source, deps, pass_args

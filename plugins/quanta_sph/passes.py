@@ -165,7 +165,7 @@ class Emitter:
         return self.argument("prm", term.owner) if term.prm == "own" else term.prm
 
     def signature(self) -> str:
-        return "".join(f", {self.argument(k, key)}" for k, key in list(self.extra))
+        return "".join(f", {self.argument(k, key)}" for k, key in self.extra)
 
     def alias(self, term: PairTerm) -> str:
         key = (term.owner, term.attr)
@@ -225,10 +225,10 @@ def usable(terms, on: str, fields=()) -> list[PairTerm]:
     """The terms acting on neighbour class ``on``, optional ones left out where a name they read is returned by
     no term before them."""
     kept, given = [], set()
+    own = {f"{f}_{s}" for f in fields for s in "ab"}
     for t in ordered(terms):
         if on not in t.on:
             continue
-        own = {f"{f}_{s}" for f in fields for s in "ab"}
         missing = t.needs() - set(PAIR_NAMES) - given - set(t.returns) - own
         if missing and t.optional:
             continue
@@ -236,13 +236,6 @@ def usable(terms, on: str, fields=()) -> list[PairTerm]:
         kept.append(t)
         given |= set(t.returns)
     return kept
-
-
-def _acc_first(terms) -> list[PairTerm]:
-    """Carried boundary particles: the terms of the pair's acceleration first (its total is kept per pair, for
-    the reaction), then the others, each group in its order."""
-    acc = [t for t in terms if any(s.startswith("acc.") for s, _ in t.adds)]
-    return acc + [t for t in terms if t not in acc]
 
 
 def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_kinds, fields=()):
@@ -258,7 +251,8 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
     for k, model in enumerate(wall_models, start=1):
         body.append(f"                        elif kb == {k}:\n")
         if k in carried_kinds:
-            pair = _acc_first(usable(terms, "carried", fields))
+            pair = usable(terms, "carried", fields)
+            # the pair's acceleration first (its total is kept per pair, for the reaction), then the other terms
             acc = [t for t in pair if any(s.startswith("acc.") for s, _ in t.adds)]
             rest = [t for t in pair if t not in acc]
             names = em.names(CARRIED)
@@ -299,13 +293,7 @@ def density_rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh
             if evolves[ka] == 0:
                 drho[ia] = 0.0
                 continue
-            xa = x[ia, 0]
-            ya = x[ia, 1]
-            vxa = v[ia, 0]
-            vya = v[ia, 1]
-            rhoa = rho[ia]
-            mata = mat[ia]
-            drs = 0.0
+{A_LOADS}            drs = 0.0
 {REFERENCE}{NEIGHBOURS}                        kb = kind[ib]
                         if kb != 0 and (ka != 0 or in_sums[kb] == 0):
                             continue
@@ -347,7 +335,8 @@ def density_rate_source(terms, *, body_force: bool) -> tuple[str, list, list]:
     if same:
         block = ("                        if ka == 0 and kb == 0 and mat[ib] == mata:\n"
                  + em.terms(same, dict(DENSITY_NAMES), sums={"drho": "drs"}))
-    source = (DENSITY_RATE.replace("{CELL_LOOP}", CELL_LOOP).replace("{REFERENCE}", REFERENCE.replace("{GRAVITY}", gravity) if reference else "")
+    source = (DENSITY_RATE.replace("{CELL_LOOP}", CELL_LOOP).replace("{A_LOADS}", A_LOADS)
+              .replace("{REFERENCE}", REFERENCE.replace("{GRAVITY}", gravity) if reference else "")
               .replace("{SAME}", block)
               .replace("{OTHERS}", em.terms(others, dict(DENSITY_NAMES), indent=" " * 24, sums={"drho": "drs"})))
     return source, em.imports, em.deps
@@ -370,9 +359,8 @@ def pass_{NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, 
 {TERMS}            {RESULTS} = {FINISH}({ARGS})
 {STORE}'''
 
-#: the names a gather pass's terms and finish may read (fluid neighbours only)
-GATHER_NAMES = {k: v for k, v in {**COMMON, **FLUID}.items()
-                if k not in ("cs_a", "cs_b", "mu_a", "mu_b", "divv_a", "divv_b")}
+#: pair names a gather pass does not have (it runs before the accelerations, over fluid neighbours only)
+NOT_IN_GATHER = ("cs_a", "cs_b", "mu_a", "mu_b", "divv_a", "divv_b")
 
 
 #: what a gather pass's finish may read besides its sums and prm: particle a's own quantities
@@ -381,14 +369,10 @@ FINISH_NAMES = {"h": "{HA}", "m_a": "ma", "rho_a": "rhoa", "p_a": "pa", "mat_a":
 
 def gather_pass_source(gp, *, energy: bool):
     """(source of ``pass_<name>``; import lines; classes; its extra arguments: the component's parameter row where
-    it has one, then its fields' arrays) for a component's :class:`quanta_sph.terms.GatherPass`."""
+    its terms or finish read it, and its fields' arrays) for a component's :class:`quanta_sph.terms.GatherPass`."""
     gp.check()
     em = Emitter(energy, f"pass_{gp.name}")
-    if gp.prm:
-        em.argument("prm", gp.owner)
-    names = em.names({k: v for k, v in GATHER_NAMES.items()})
-    for n in ("cs_a", "cs_b", "mu_a", "mu_b", "divv_a", "divv_b"):
-        names.pop(n, None)
+    names = {k: v for k, v in em.names(FLUID).items() if k not in NOT_IN_GATHER}
     sums = {s: f"s_{s}" for s in gp.sums}
     terms = []
     for t in ordered(gp.terms):
@@ -397,11 +381,16 @@ def gather_pass_source(gp, *, energy: bool):
     body = em.terms(terms, dict(names), indent=" " * 24, sums=sums)
     finish = em.alias(PairTerm(gp.finish, gp.owner, gp.finish))
     at_a = {**FINISH_NAMES, "e_a": "e[ia]" if energy else "0.0"}
-    args = ", ".join(sums[n] if n in sums else (em.row(PairTerm("", gp.owner, None, prm="own")) if n == "prm"
-                                                else at_a[n]) for n in gp.finish_reads())
+    unknown = [n for n in gp.finish_reads() if n not in sums and n not in at_a and n != "prm"]
+    if unknown:
+        raise ValueError(f"pass {gp.name}: its finish reads {unknown}: neither its sums {gp.sums} nor one of "
+                         f"a's own quantities {sorted(at_a)} or prm")
+    args = ", ".join(sums[n] if n in sums else em.argument("prm", gp.owner) if n == "prm" else at_a[n]
+                     for n in gp.finish_reads())
     outs = [em.argument("field", f) for f, _ in gp.fields]
     results = [f"res{i}" for i in range(len(outs))]
-    src = (GATHER_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{A_LOADS}", A_LOADS).replace("{NAME}", gp.name).replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
+    src = (GATHER_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{A_LOADS}", A_LOADS).replace("{NAME}", gp.name)
+           .replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
            .replace("{ZERO}", "".join(f"                {o}[ia] = 0.0\n" for o in outs))
            .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
            .replace("{TERMS}", body).replace("{RESULTS}", ", ".join(results))

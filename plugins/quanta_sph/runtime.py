@@ -183,11 +183,12 @@ class SPHRuntime(Phase):
                 st.add_field(FIELDS[name])
         if cfg.zones:
             st.add_field(FIELDS["zone"])
-        self.own_fields = [f for c in self.extra for gp in c.passes() for f, _ in gp.fields]
+        self.own_fields = []  # the fields the extra components' gather passes fill (scratch: not permuted)
         for c in self.extra:
             for gp in c.passes():
                 for f, desc in gp.fields:
                     st.add_field(FieldSpec(f, (), np.float64, f"{desc} ({c.role}: {c.name})"))
+                    self.own_fields.append(f)
         self.set_prm_rows = []
         i0 = 0
         set_index = 0
@@ -246,7 +247,7 @@ class SPHRuntime(Phase):
             self.energy, self.heat, self.shifting, variable_h=self.smoothing is not None,
             pressure_gradient=self.pressure_gradient, diffusion=self.diffusion, zones=bool(cfg.zones),
             materials=len(fluids), extra=self.extra)
-        self._rows = {type(c): np.asarray(c.prm(), np.float64) for c in self.extra if hasattr(c, "prm")}
+        self._rows = {type(c): np.asarray(c.prm(), np.float64) for c in self.extra}
         self.source = source
         self.loops = Loops.generated(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}

@@ -18,6 +18,8 @@ import inspect
 import re
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from quanta.component import Component
 
 #: the quantities a pair function may take, by name (a: the particle the pass gathers for, b: its neighbour)
@@ -144,8 +146,8 @@ def ordered(terms) -> list[PairTerm]:
 class GatherPass:
     """A pass of a component's own, run after the EOS and before the accelerations: for each fluid particle a,
     sums over its fluid neighbours (``terms``, whose ``adds`` name the pass's ``sums``), then ``owner.finish``
-    (an ``@njit`` function of the sums by name, of a's quantities by their pair names, and of ``prm`` where the
-    pass has one) whose results are stored, one per name, in ``fields``: new per-particle fields (allocated only
+    (an ``@njit`` function of the sums by name, of a's own quantities by their pair names, and of ``prm``, the
+    component's parameter row) whose results are stored, one per name, in ``fields``: new per-particle fields (allocated only
     when a scene names the component) that the terms of later passes read as ``<field>_a`` and ``<field>_b``.
     Wall particles get 0 in these fields. ``fields`` pairs each name with its description and unit."""
 
@@ -155,22 +157,13 @@ class GatherPass:
     sums: tuple[str, ...]
     terms: tuple[PairTerm, ...]
     fields: tuple[tuple[str, str], ...]
-    prm: bool = False
 
     def finish_reads(self) -> tuple[str, ...]:
         f = getattr(self.owner, self.finish)
         return tuple(inspect.signature(getattr(f, "py_func", f)).parameters)
 
     def check(self) -> None:
-        for t in self.terms:
-            bad = [s for s, _ in t.adds if s not in self.sums]
-            if bad:
-                raise ValueError(f"pass {self.name}: term {t.name} adds to {bad}, not a sum of the pass ({self.sums})")
-        own = ("h", "m_a", "rho_a", "p_a", "e_a", "mat_a", "vol_a")
-        unknown = [n for n in self.finish_reads() if n not in self.sums and n not in own and n != "prm"]
-        if unknown:
-            raise ValueError(f"pass {self.name}: its finish reads {unknown}: neither its sums {self.sums} nor one of "
-                             f"a's own quantities {own} or prm")
+        """Raise ValueError if a field's name is taken (its terms and finish are checked as the pass is written)."""
         clash = [f for f, _ in self.fields if f in PAIR_NAMES or not f.isidentifier()]
         if clash:
             raise ValueError(f"pass {self.name}: field names {clash} are taken or not identifiers")
@@ -189,8 +182,6 @@ class TermComponent(Component):
         return []
 
     def prm(self):
-        import numpy as np
-
         return np.zeros(1)
 
 

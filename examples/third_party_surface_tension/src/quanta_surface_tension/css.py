@@ -81,7 +81,7 @@ class SurfaceStress(TermComponent):
         return [GatherPass("colour_gradient", type(self), "stress", sums=("gx", "gy", "lxx", "lxy", "lyy"),
                            terms=(gradient,),
                            fields=(("txx", "interface stress T_xx = -T_yy (Pa m)"),
-                                   ("txy", "interface stress T_xy (Pa m)")), prm=True)]
+                                   ("txy", "interface stress T_xy (Pa m)")))]
 
     def pair_terms(self) -> list[PairTerm]:
         return [PairTerm("surface_tension.surface_stress", type(self), "force", returns=("stx", "sty"),
