@@ -105,8 +105,8 @@ def measured_pace(scene, seconds: float) -> dict:
 
     with loops_mode_set("parallel"):  # the loops the run will mostly step with
         m = measure(scene, seconds, None)
-    sim = m.pop("sim", None)
-    m["ends_early"] = "; ".join(e for e in (ph.ends_early() for ph in (sim.phases if sim else [])) if e) or None
+    sim = m.pop("sim")
+    m["ends_early"] = "; ".join(e for e in (ph.ends_early() for ph in sim.phases) if e) or None
     m["end"] = end = scene.core.run.end_time
     m["seconds"] = None
     if m["rate"] is None or m.get("simulated", 0.0) <= 0:

@@ -139,9 +139,8 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
     status = "" if result.status in ("completed", "interrupted") else result.status
     if clock["stop"] is None:
         status = (status + "; " if status else "") + f"the run ended {wall:.1f} s into the window"
-    simulated = clock.get("time1", sim.time) - clock["time0"]
-    if clock["stop"] is None:
         clock["trace"].append((stop, sim.time))
+    simulated = clock.get("time1", sim.time) - clock["time0"]
     return {"particles": n, "steps": steps, "wall": wall, "rate": clock["psteps"] / wall if wall > 0 else None,
             "time0": clock["time0"], "simulated": simulated, "ended": clock["stop"] is None,
             "trace": [(w - clock["start"], t) for w, t in clock["trace"]],
