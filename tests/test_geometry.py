@@ -61,3 +61,41 @@ def test_circle_fluid_in_a_scene(write_scene):
     n = sim.phases[0].store.n
     assert abs(n * 0.02**2 - np.pi * 0.04) < 0.02 * np.pi * 0.04
     sim.run(progress=False)
+
+
+def test_where_fills_complementary_regions(write_scene):
+    """Two fluids filled by an expression and its complement share the lattice: no point twice, none lost."""
+    import pytest
+
+    from quanta.errors import SceneError
+    from quanta.scene import load_scene
+    from quanta.simulation import Simulation
+
+    ellipse = "((x - 0.5) / 0.3)**2 + ((y - 0.5) / 0.2)**2"
+    text = f"""
+    [run]
+    end_time = 0.01
+    progress = false
+    [domain]
+    box = [[0.0, 1.0], [0.0, 1.0]]
+    periodic = ["x", "y"]
+    [sph]
+    kernel = {{ name = "cubic_spline" }}
+    eos = {{ name = "tait", c0 = 10.0 }}
+    [[fluid]]
+    name = "outer"
+    rho0 = 1000.0
+    fill = {{ rectangle = [[0.0, 1.0], [0.0, 1.0]], where = "{ellipse} >= 1", spacing = 0.02 }}
+    [[fluid]]
+    name = "drop"
+    rho0 = 1000.0
+    fill = {{ rectangle = [[0.0, 1.0], [0.0, 1.0]], where = "{ellipse} < 1", spacing = 0.02 }}
+    """
+    st = Simulation(load_scene(write_scene(text))).phases[0].store
+    x, sets = st["x"][:st.n], st["set"][:st.n]
+    assert st.n == 50 * 50 and len(np.unique(np.round(x / 0.02, 6), axis=0)) == st.n
+    drop = x[sets == 1]
+    assert abs(len(drop) * 0.02**2 - np.pi * 0.06) < 0.03 * np.pi * 0.06
+    assert np.all(((drop[:, 0] - 0.5) / 0.3)**2 + ((drop[:, 1] - 0.5) / 0.2)**2 < 1)
+    with pytest.raises(SceneError, match=r"fluid\[1\]\.fill\.where.*unknown name 'z'"):
+        load_scene(write_scene(text.replace(f'"{ellipse} < 1"', '"z < 1"')))

@@ -15,6 +15,7 @@ from pydantic import Field, field_validator, model_validator
 
 from quanta.component import Params
 from quanta.errors import MISSING, Problem
+from quanta.expressions import ExpressionError, evaluate
 from quanta.memory import Budget, grid_too_large, refusal
 from quanta.scene.schema import Box, Name, Pair, check_box
 from quanta.scene.validate import check_expressions, list_of_tables, validate_model, validate_slot, validate_slots
@@ -38,6 +39,10 @@ class FillConfig(Params):
     spacing: float = Field(gt=0, description="lattice spacing dx (m)")
     exclude: list[Box] = Field(default_factory=list, description="rectangles [[xmin, xmax], [ymin, ymax]] left out of "
                                                                  "the fill (m): a fluid around another fluid's region")
+    where: str | None = Field(None, description="an expression of x and y (m): the fill keeps the lattice points where "
+                                                "it is true (positive), e.g. an ellipse '((x - 1) / 0.3)**2 + ((y - 1) / 0.2)**2 < 1'")
+
+    _where = field_validator("where")(classmethod(lambda cls, v: v if v is None else check_expressions(v, ())))
 
     @model_validator(mode="after")
     def _one_shape(self):
@@ -357,6 +362,11 @@ def validate_sph(sub: dict, core, registry, file: str):
             pts = fill_circle(c, r, fill.spacing, origin=(bx0, by0))
         for (ex0, ex1), (ey0, ey1) in fill.exclude:
             pts = pts[~((pts[:, 0] > ex0) & (pts[:, 0] < ex1) & (pts[:, 1] > ey0) & (pts[:, 1] < ey1))]
+        if fill.where is not None and len(pts):
+            try:
+                pts = pts[evaluate(fill.where, pts[:, 0], pts[:, 1]) > 0]
+            except ExpressionError as exc:
+                problems.append(Problem(file, f"fluid[{i}].fill.where", fill.where, str(exc)))
         if len(pts) == 0:
             problems.append(Problem(file, f"fluid[{i}].fill", fill.model_dump(), "the region holds no lattice point at this spacing"))
         fluid_x.append(pts)
@@ -456,7 +466,6 @@ def validate_sph(sub: dict, core, registry, file: str):
         return None, problems
 
     # ---- initial fields -------------------------------------------------------------
-    from quanta.expressions import ExpressionError, evaluate
 
     eos = components.get("eos")
     fluid_v, fluid_rho, fluid_e = [], [], []
