@@ -129,7 +129,7 @@ def run(scene, output, force, resume, overrides, progress, threads):
     if result.first_step_at is not None and not sim.thread_changes:  # a run that shared the machine is no yardstick
         import numba
 
-        from . import throughput
+        from .workflows import throughput
 
         throughput.record(sim, Path(scene).name if scene else Path(output).name, result.steps - result.first_step,
                           result.wall_time - result.first_step_at, numba.get_num_threads(), throughput.particles(sim))
@@ -162,7 +162,7 @@ def plan(scene, overrides, measure_s):
     click.echo("Steps at t = 0:")
     for line in sim.describe_steps():
         click.echo(f"  {line}")
-    from . import throughput
+    from .workflows import throughput
     from .threads import most_threads
 
     click.echo(f"  {throughput.estimate(sim, sim.expected_steps(), most_threads(sim.scene.core.run.threads))}")
@@ -202,7 +202,7 @@ def sweep(scene, vary, cases, seeds, seed_key, overrides, out, metric, workers, 
     a hash of its scene, and gather each run's figures (status, steps, wall time, /history's last / min / max,
     --metric's) into OUTPUT/sweep.csv.  Runs done before (same scene and overrides, file complete) are not
     run again: a killed sweep resumes."""
-    from .sweep import parse_case, parse_vary, plot_sweep, run_sweep
+    from .workflows.sweep import parse_case, parse_vary, plot_sweep, run_sweep
 
     varied = parse_vary(vary)
     listed = [parse_case(c) for c in cases]
@@ -230,7 +230,7 @@ def _stoppable(said: str):
     ``said`` on stderr, and exit 128 + the signal (130 for Ctrl-C), as ``quanta run`` does."""
     import signal
 
-    from .sweep import stopped_by_signals
+    from .workflows.sweep import stopped_by_signals
 
     try:
         with stopped_by_signals():
@@ -257,8 +257,8 @@ def calibrate(calibration, targets, seeds, out, workers, threads, scheduler, tim
     """Find the CALIBRATION file's parameters that bring its tests' figures (means over the seeds) to the
     targets, by scipy's least_squares over sweeps; prints every evaluation, the best values, the runs and
     the run time, and writes OUTPUT/calibration.json."""
-    from .calibrate import calibrate as _calibrate
-    from .calibrate import load_calibration
+    from .workflows.calibrate import calibrate as _calibrate
+    from .workflows.calibrate import load_calibration
 
     goal = {}
     for t in targets:
@@ -360,7 +360,7 @@ def bench(name, n, threads, steps, busy, scenes, seconds):
         for line in benches[name](**opts):
             click.echo(line)
         return
-    from .bench import busy as busy_processes
+    from .workflows.bench import busy as busy_processes
     from .threads import most_threads, pinned
 
     most = most_threads(threads)
@@ -394,7 +394,7 @@ def bench(name, n, threads, steps, busy, scenes, seconds):
 @_set_option
 def stability(scene, factors, sweep, variants, compare, tolerance, overrides):
     """Stress-test SCENE: raise the time-step safety factor step by step (or sweep a key) per variant."""
-    from .bench.stability import run_trials, summarise
+    from .workflows.stability import run_trials, summarise
 
     key = None
     if sweep:

@@ -47,7 +47,7 @@ def quanta_benchmarks():
 
     Returns:
         A mapping from benchmark name (e.g. ``"sph-throughput"``) to a
-        :class:`quanta.bench.Benchmark`: a callable taking keyword options
+        :class:`quanta.workflows.bench.Benchmark`: a callable taking keyword options
         (``n``, ``threads``, ``steps``) and returning a mapping of figures to print,
         plus a one-line ``summary``.
     """

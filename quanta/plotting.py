@@ -9,7 +9,7 @@ from .errors import QuantaError
 from .io.reader import load
 
 
-def _pyplot():
+def pyplot():
     try:
         import matplotlib
 
@@ -27,7 +27,7 @@ def plot_frame(run_file, field: str = "v", frame: int = -1, output=None) -> Path
     fields = sorted({f for s in run.sets for f in run.fields[s]})
     if field not in fields:
         raise QuantaError(f"{run_file}: no field {field!r}; fields: {', '.join(fields)}")
-    plt = _pyplot()
+    plt = pyplot()
     i = frame % len(run)
     fig, ax = plt.subplots(figsize=(7, 5), dpi=120)
     values = [np.linalg.norm(d[field], axis=1) if d[field].ndim == 2 else d[field]

@@ -174,7 +174,7 @@ class Registry:
         return dict(sorted(suites.items()))
 
     def benchmarks(self) -> dict:
-        from .bench import core_benchmarks
+        from .workflows.bench import core_benchmarks
 
         out: dict = core_benchmarks()
         for impl in self.pm.hook.quanta_benchmarks.get_hookimpls():

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from quanta.calibrate import Evaluation, calibrate, load_calibration
+from quanta.workflows.calibrate import Evaluation, calibrate, load_calibration
 from quanta.cli import main
 from quanta.errors import QuantaError
-from quanta.sweep import run_sweep
+from quanta.workflows.sweep import run_sweep
 
 ROCK = Path(__file__).resolve().parents[1] / "examples/rock_fracture"
 

@@ -14,7 +14,7 @@ import pytest
 
 import legacy_codegen
 from conftest import CHANNEL, ROOT
-from quanta.bench.scenes import _EveryPass
+from quanta.workflows.bench.scenes import _EveryPass
 from quanta.compile import compile_module, loops_mode_set, serial_source
 from quanta.neighbors import neighbour_cell
 from quanta.scene import load_scene

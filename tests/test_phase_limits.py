@@ -4,7 +4,7 @@ only ``fixed`` and ``max``; the old core keys are refused with where they moved.
 import pytest
 from click.testing import CliRunner
 
-from quanta.bench.stability import step_factors
+from quanta.workflows.stability import step_factors
 from quanta.cli import main
 from quanta.errors import SceneError
 from quanta.scene import load_scene

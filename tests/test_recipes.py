@@ -44,7 +44,7 @@ def _compare():
 def test_taylor_green_recipe_holds_and_the_warned_paths_fail(tmp_path):
     """docs/recipes.md: the recipe keeps the vortices (L1 2.2 % at t = 1 s measured), summation density
     alone and a background pressure destroy them."""
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     cmp = _compare()
     cases = [Case("recipe", ["run.end_time=1.0"]),
@@ -140,7 +140,7 @@ def _flow_classes():
 def test_start_up_couette_with_the_confined_defaults(tmp_path):
     """The bare Couette scene (defaults: summation + shifting) against the exact series, to t = 1 s
     (measured: L1 of u 1.03 % at t = 0.25 s, 0.80 % at 1 s)."""
-    from quanta.bench.study import Case, run_case
+    from quanta.workflows.study import Case, run_case
 
     o = run_case(FC / "couette.toml", Case("couette", ["run.end_time=1.0"]), tmp_path / "couette.h5")
     e = _flow_classes().errors(o.path)

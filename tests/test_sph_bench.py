@@ -16,7 +16,7 @@ def test_throughput_prints_the_hand_fused_reference_beside_quanta():
 
 
 def test_start_up_measures_the_example_scenes_and_not_a_calibration_file():
-    from quanta.bench.startup import example_scenes
+    from quanta.workflows.bench.startup import example_scenes
 
     names = {f"{p.parent.name}/{p.name}" for p in example_scenes()}
     assert "poiseuille/scene.toml" in names and "rock_fracture/brazilian.toml" in names
@@ -28,7 +28,7 @@ def test_scene_benchmark_splits_a_step_and_builds_a_box_of_the_same_components(t
     is accounted for, and its box runs the scene's SPH components on the same particle count."""
     from pathlib import Path
 
-    from quanta.bench.scenes import PARTS, _box, measure
+    from quanta.workflows.bench.scenes import PARTS, _box, measure
     from quanta.scene import load_scene
 
     scene = load_scene(Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder" / "body_frame.toml",
@@ -70,10 +70,10 @@ def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares
 
     from click.testing import CliRunner
 
-    from quanta.bench.estimate import bench_estimate
+    from quanta.workflows.bench.estimate import bench_estimate
     from quanta.cli import main
     from quanta.scene import load_scene
-    from quanta.throughput import measured_pace
+    from quanta.workflows.throughput import measured_pace
 
     src = Path(__file__).resolve().parents[1] / "examples" / "poiseuille" / "scene.toml"
     text = re.sub(r"(?m)^end_time = .*$", "end_time = 0.5", src.read_text())
@@ -102,7 +102,7 @@ def test_plan_measure_takes_a_run_that_ends_inside_the_window_whole_and_says_wha
     from pathlib import Path
 
     from quanta.scene import load_scene
-    from quanta.throughput import measured_pace
+    from quanta.workflows.throughput import measured_pace
 
     scene = Path(__file__).resolve().parents[1] / "examples" / "cantilever" / "scene.toml"
     m = measured_pace(load_scene(scene, overrides=["run.threads=1", "run.end_time=0.003"]), 30.0)

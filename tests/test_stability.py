@@ -24,7 +24,7 @@ def test_stability_sweep_of_a_key(tmp_path):
 
 
 def test_run_study_records_runs_and_failures(tmp_path):
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     cases = [Case("ok", ["fluid.gas.fill.spacing=0.005", "run.end_time=0.02"], {"dx": 0.005}),
              Case("too big a step", ["fluid.gas.fill.spacing=0.005", "run.end_time=0.05", "time_step.fixed=0.01"]),
@@ -39,7 +39,7 @@ def test_run_study_records_runs_and_failures(tmp_path):
 
 
 def test_run_time_vs_error_plot(tmp_path):
-    from quanta.bench.study import Case, Outcome, plot_run_time_vs_error
+    from quanta.workflows.study import Case, Outcome, plot_run_time_vs_error
 
     outs = [Outcome(Case(lbl, [], {"n": n}), tmp_path / "x.h5", wall=w, errors={"e": err})
             for lbl, n, w, err in [("a", 20, 1.0, 0.1), ("a", 40, 4.0, 0.03), ("b", 20, 2.0, 0.2), ("b", 40, 6.0, 0.05)]]

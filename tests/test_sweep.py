@@ -1,4 +1,4 @@
-"""Parameter sweeps (quanta.sweep, ``quanta sweep``): cases, table, resume, executors, bad input."""
+"""Parameter sweeps (quanta.workflows.sweep, ``quanta sweep``): cases, table, resume, executors, bad input."""
 import json
 import os
 import signal
@@ -11,7 +11,7 @@ from click.testing import CliRunner
 
 from quanta.cli import main
 from quanta.errors import QuantaError
-from quanta.sweep import (LocalPool, flat_keys, make_cases, parse_vary, plot_sweep, prepare, read_table, run_sweep,
+from quanta.workflows.sweep import (LocalPool, flat_keys, make_cases, parse_vary, plot_sweep, prepare, read_table, run_sweep,
                           seed_keys, split_values)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -286,7 +286,7 @@ def test_a_signal_stops_the_sweep_its_runs_and_its_workers(tmp_path, how):
     assert len(files) == 2
     for h5 in files:  # closed after their last step, not cut off
         assert quanta.load(h5).events[-1].startswith("interrupted")
-    from quanta.sweep import done_row
+    from quanta.workflows.sweep import done_row
 
     rows = read_table(out / "sweep.csv")  # in the table as interrupted, and run again by the same command
     assert [r["status"] for r in rows] == ["interrupted"] * 2

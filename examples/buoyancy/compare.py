@@ -50,7 +50,7 @@ def errors(run_file) -> dict:
 
 
 def resolutions(outdir: Path, ratios=(5, 10, 20)):
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     cases = [Case(f"R/dx={k}", [f"fluid.water.fill.spacing={R / k}"], {"ratio": k}) for k in ratios]
     done = run_study(SCENE, cases, outdir, errors=errors)
@@ -129,7 +129,7 @@ def leaks(track, dx):
 
 def free(outdir: Path):
     import quanta
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     dense = "run.output_every=0.0025"   # frames every 2.5 ms: the impact lasts about 5 ms
     cases = [Case("neutral (1000 kg/m^3)", [], {"density": 1000.0}),

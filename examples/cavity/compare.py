@@ -202,7 +202,7 @@ def pysph_points():
 def study(outdir: Path, scene=HERE / "re100.toml", spacings=None, average_last: int = 5):
     """Re = 100 at several resolutions per choice, scored as a run is (mean of the last frames),
     wall time including start-up and compilation; PySPH's figures marked on the plot."""
-    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
+    from quanta.workflows.study import Case, plot_run_time_vs_error, run_study
 
     cases = [Case(label, overrides + [f"fluid.fluid.fill.spacing={dx}"], {"n": round(1 / dx)})
              for label, overrides in CHOICES.items() for dx in (spacings or STUDY_SPACINGS[label])]

@@ -134,7 +134,7 @@ def report(path, plot=True) -> dict:
 def run_scene(scene, out, *sets):
     """Run ``scene`` with ``--set`` overrides into ``out``; returns the wall time (s). A refused scene or a
     blow-up ends the script with its message."""
-    from quanta.bench.study import Case, run_case
+    from quanta.workflows.study import Case, run_case
 
     outcome = run_case(scene, Case(Path(scene).stem, list(sets)), Path(out))
     if not outcome.stable:

@@ -148,7 +148,7 @@ def errors(path) -> dict:
 
 
 def run_all(outdir: Path):
-    from quanta.bench.study import Case, run_case
+    from quanta.workflows.study import Case, run_case
 
     outdir.mkdir(parents=True, exist_ok=True)
     rows = []

@@ -207,7 +207,7 @@ def plot(run_files, out_png):
 
 
 def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False):
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     done = []
     extra = LONG if long else []
@@ -261,7 +261,7 @@ def body_frame(run_files, outdir: Path):
     import quanta
 
     if not run_files:
-        from quanta.bench.study import Case, run_study
+        from quanta.workflows.study import Case, run_study
 
         cases = [Case(f"dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"], {"dx": dx}) for dx in (16e-3, 8e-3)]
         done = run_study(BODY_FRAME, cases, outdir / "body_frame")

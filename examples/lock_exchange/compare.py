@@ -209,7 +209,7 @@ def plot(paths, out_png):
 
 
 def resolutions(outdir: Path, spacings=(5.0e-3, 2.5e-3)):
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     cases = [Case(f"dx={dx * 1e3:g}mm", [f"fluid.light.fill.spacing={dx}", f"fluid.heavy.fill.spacing={dx}"], {"dx": dx})
              for dx in spacings]

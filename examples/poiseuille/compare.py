@@ -95,7 +95,7 @@ CHOICES = {
 
 
 def convergence(outdir: Path, spacings=(5.0e-5, 2.5e-5, 1.25e-5), choices=None):
-    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
+    from quanta.workflows.study import Case, plot_run_time_vs_error, run_study
 
     choices = choices or {"continuity": []}
     cases = [Case(label, extra + [f"fluid.water.fill.spacing={dx}"], {"dx": dx})

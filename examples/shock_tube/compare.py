@@ -75,7 +75,7 @@ CHOICES = {
 
 
 def study(outdir: Path, spacings=(0.005, 0.0025, 0.00125)):
-    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
+    from quanta.workflows.study import Case, plot_run_time_vs_error, run_study
 
     cases = [Case(label, overrides + [f"fluid.gas.fill.spacing={dx}"], {"dx": dx})
              for label, overrides in CHOICES.items() for dx in spacings]

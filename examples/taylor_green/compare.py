@@ -38,7 +38,7 @@ def frame_errors(run, k: int, nu: float) -> tuple[float, float, float]:
 
 
 def errors(path) -> dict:
-    """The last frame's L1 velocity error and decay error (for quanta.bench.study and quanta stability)."""
+    """The last frame's L1 velocity error and decay error (for quanta.workflows.study and quanta stability)."""
     run = quanta.load(path)
     nu = _nu(run)
     t, l1, dec = frame_errors(run, len(run.times) - 1, nu)
@@ -91,7 +91,7 @@ RECIPES = {
 
 
 def recipes(outdir: Path):
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     outdir.mkdir(parents=True, exist_ok=True)
     cases = [Case(label, overrides) for label, overrides in RECIPES.items()]

@@ -208,7 +208,7 @@ def errors(path):
 
 
 def resolutions(outdir: Path, ratios=(8, 12, 16), res=(20, 40)):
-    from quanta.bench.study import Case, plot_run_time_vs_error, run_study
+    from quanta.workflows.study import Case, plot_run_time_vs_error, run_study
 
     done = []
     for re in res:
@@ -251,7 +251,7 @@ def resolutions(outdir: Path, ratios=(8, 12, 16), res=(20, 40)):
 def domain(outdir: Path, ratio=8, re=20):
     """How far the boundaries are felt: the default 20 D x 16 D channel, twice as wide (a row of cylinders
     32 D apart), and with the inlet twice as far upstream (16 D); C_d and L/D of each."""
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     common = [f"fluid.water.fill.spacing={D / ratio!r}", f"fluid.water.nu={U * D / re!r}"]
     wide = ["domain.box=[[0.0, 2.0], [0.0, 3.2]]", "fluid.water.fill.rectangle=[[0.0, 2.0], [0.0, 3.2]]",
@@ -276,7 +276,7 @@ def domain(outdir: Path, ratio=8, re=20):
 
 def paper(outdir: Path):
     """Re = 30 in the paper's 0.99 x 0.59 m channel: the paper's momentum law and boundary particles."""
-    from quanta.bench.study import Case, run_study
+    from quanta.workflows.study import Case, run_study
 
     cases = [Case("boundary_particles", [], {"law": "boundary_particles"}),
              Case("momentum", ["coupling.0.name=momentum", "coupling.0.kn=1.0e7"], {"law": "momentum"})]

@@ -4,7 +4,7 @@ from __future__ import annotations
 import math
 import time
 
-from quanta.bench import Benchmark, held_bytes, memory_line, peak_rss, thread_line
+from quanta.workflows.bench import Benchmark, held_bytes, memory_line, peak_rss, thread_line
 
 
 def block_scene(n: int, radius: float = 5e-4) -> dict:

@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from quanta.bench import Benchmark, StageTimer, held_bytes, memory_line, peak_rss, thread_line
+from quanta.workflows.bench import Benchmark, StageTimer, held_bytes, memory_line, peak_rss, thread_line
 
 
 def periodic_box_scene(n: int, dx: float = 1.0e-3, c0: float = 10.0) -> dict:
@@ -199,9 +199,9 @@ _LOCK = "lock_exchange/scene.toml"
 def scaling(n: int | None = None, threads: int | None = None, steps: int | None = None, seconds: float = 6.0):
     """Cost per particle-step from 10^4 to ``n`` (default 10^6) particles: the periodic box of
     ``sph-throughput`` and the lock exchange (walls, two fluids) at the spacing that gives each count, each
-    measured as ``quanta run`` runs it (:func:`quanta.bench.scenes.measure`) for ``seconds`` of wall time."""
-    from quanta.bench import ROOT
-    from quanta.bench.scenes import measure
+    measured as ``quanta run`` runs it (:func:`quanta.workflows.bench.scenes.measure`) for ``seconds`` of wall time."""
+    from quanta.workflows.bench import ROOT
+    from quanta.workflows.bench.scenes import measure
     from quanta.errors import QuantaError
     from quanta.scene import Scene, load_scene
     from quanta.threads import most_threads

@@ -16,7 +16,7 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import QuantaError
+from quanta.errors import QuantaError
 
 
 @dataclass
@@ -33,7 +33,7 @@ class Trial:
 def load_compare(path):
     if path is None:
         return None
-    from ..scripts import import_script
+    from quanta.scripts import import_script
 
     path = Path(path)
     if not path.exists():
@@ -61,7 +61,7 @@ def step_factors(scene) -> dict[str, float]:
 
 def run_trials(scene, values, variants=None, sweep_key=None, compare=None, overrides=()):
     """Run every (variant, value); yields a :class:`Trial` per run."""
-    from ..scene import load_scene
+    from quanta.scene import load_scene
     from .study import Case, run_case
 
     variants = variants or {"as given": []}

@@ -21,7 +21,7 @@ the tests (a scene, ``--set`` overrides for it, and a metric function ``metrics(
 :func:`calibrate` minimises the sum of squared log-ratios of the seeds' mean figures to their targets
 over the logarithms of the parameters with ``scipy.optimize.least_squares`` (trust-region reflective,
 inside the bounds). Every evaluation of the figures at some parameter values is one sweep per test
-(:func:`quanta.sweep.run_sweep`, every seed, on the local pool or a Dask cluster); the Jacobian is
+(:func:`quanta.workflows.sweep.run_sweep`, every seed, on the local pool or a Dask cluster); the Jacobian is
 forward differences whose points run together in one sweep per test, or, after a step that cut the
 objective by 4 or more, Broyden's rank-one update of the last one, which costs no runs. Runs land in
 ``OUT/<test>/`` under the sweep's names, so a point met again, or a calibration run again after a
@@ -38,8 +38,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import QuantaError
-from .sweep import RUN_COLUMNS, _atomic_write, _settable, flat_keys, run_sweep
+from quanta.errors import QuantaError
+from .sweep import RUN_COLUMNS, atomic_write, settable, flat_keys, run_sweep
 
 #: forward-difference step of the Jacobian, in the logarithm of a parameter (a 10 % change)
 STEP = 0.1
@@ -252,13 +252,13 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
 
         return {p.name: value(p.name) for p in cal.parameters}
 
-    from .scene import load_scene
+    from quanta.scene import load_scene
 
     has = {}  # test -> the parameter keys its scene has (a platen's stiffness means nothing to a jaw test)
     for test in cal.tests:
         raw = load_scene(test.scene, overrides=test.sets).raw
         known = flat_keys(raw)
-        has[test.name] = {k for p in cal.parameters for k in p.keys if k in known or _settable(raw, k)}
+        has[test.name] = {k for p in cal.parameters for k in p.keys if k in known or settable(raw, k)}
     orphans = sorted({k for p in cal.parameters for k in p.keys} - set().union(*has.values()))
     if orphans:
         raise QuantaError(f"{cal.file}: parameter key(s) {', '.join(orphans)} are in none of the tests' scenes")
@@ -400,7 +400,7 @@ def write_report(out: Path, cal: Calibration, res: CalibrationResult) -> None:
                 "errors": e.errors}
 
     out.mkdir(parents=True, exist_ok=True)
-    _atomic_write(out / "calibration.json", json.dumps({
+    atomic_write(out / "calibration.json", json.dumps({
         "file": str(cal.file), "targets": cal.targets, "seeds": cal.seeds, "tolerance": cal.tolerance,
         "reached": res.reached, "finished": res.finished, "runs": res.runs, "reused": res.reused, "wall_s": res.wall,
         "best": ev(res.best) if res.best else None, "evaluations": [ev(e) for e in res.evaluations]}, indent=1))

@@ -17,8 +17,8 @@ from . import Benchmark, example_scenes
 
 
 def bench_estimate(n=None, threads=None, steps=None, scenes=None, seconds: float = 5.0):
-    from ..errors import QuantaError
-    from ..scene import load_scene
+    from quanta.errors import QuantaError
+    from quanta.scene import load_scene
     from ..throughput import measured_pace
 
     if n is not None or steps is not None:

@@ -38,7 +38,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import QuantaError
+from quanta.errors import QuantaError
 
 #: the figures every row has, in this order, before the varied keys' columns
 RUN_COLUMNS = ("run_id", "file", "status", "message", "steps", "sim_time", "wall_s", "particles")
@@ -147,8 +147,8 @@ def prepare(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), re
     """Build every case and validate its scene; raises one :class:`QuantaError` naming every bad key
     (with the closest existing key) and every combination that does not validate, before anything runs.
     Returns the cases (with their run ids) and the scene data without the sweep's overrides."""
-    from .errors import SceneError
-    from .scene import load_scene
+    from quanta.errors import SceneError
+    from quanta.scene import load_scene
 
     scene = Path(scene)
     vary = dict(vary or {})
@@ -158,7 +158,7 @@ def prepare(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), re
 
     def unknown(keys, option: str, otherwise: str = "") -> None:
         for key in keys:
-            if key not in known and not _settable(base.raw, key):
+            if key not in known and not settable(base.raw, key):
                 close = difflib.get_close_matches(key, sorted(known), n=1, cutoff=0.6)
                 problems.append(f"{option} {key}: the scene {scene} has no such key" +
                                 (f"; did you mean {close[0]}?" if close else otherwise))
@@ -190,7 +190,7 @@ def prepare(scene, vary=None, cases=(), seeds: int = 0, seed_key=(), sets=(), re
     return out, base.raw
 
 
-def _settable(raw: dict, key: str) -> bool:
+def settable(raw: dict, key: str) -> bool:
     """A key the scene does not give but whose table it has (an optional parameter left at its default)."""
     parent = key.rpartition(".")[0]
     return bool(parent) and parent in flat_keys(raw)
@@ -218,7 +218,7 @@ def load_metric(spec: str | None):
     if not path.is_file():
         raise QuantaError(f"--metric {spec}: no such file {path}; give FILE.py[:FUNCTION], e.g. "
                           "--metric examples/rock_fracture/compare.py:metrics")
-    from .scripts import import_script
+    from quanta.scripts import import_script
 
     module = import_script(path, f"--metric {spec}")  # once per worker and content, not once per run
     fn = getattr(module, name, None)
@@ -257,10 +257,10 @@ def run_one(task: dict) -> dict:
         return before
     row = _lost(task, "")
     try:
-        from .errors import SimulationError
-        from .io.reader import Run
-        from .scene import load_scene
-        from .simulation import Simulation
+        from quanta.errors import SimulationError
+        from quanta.io.reader import Run
+        from quanta.scene import load_scene
+        from quanta.simulation import Simulation
 
         overrides = list(task["sets"]) + list(EXECUTION_SETS)
         if task.get("threads"):
@@ -316,10 +316,10 @@ def add_metric(row: dict, h5: Path, spec: str | None) -> None:
 
 
 def write_row(out: Path, row: dict) -> None:
-    _atomic_write(Path(out) / f"run-{row['run_id']}.json", json.dumps(row, indent=1, default=str))
+    atomic_write(Path(out) / f"run-{row['run_id']}.json", json.dumps(row, indent=1, default=str))
 
 
-def _atomic_write(path: Path, text: str) -> None:
+def atomic_write(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
     with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
         fh.write(text)
@@ -343,7 +343,7 @@ def done_row(out: Path, run_id: str) -> dict | None:
         return None
     if row["status"] != "refused":
         try:
-            from .io.reader import Run
+            from quanta.io.reader import Run
 
             Run(h5)
         except QuantaError:
@@ -699,7 +699,7 @@ def write_table(path: Path, rows: list[dict], keys) -> None:
     w.writeheader()
     for r in rows:
         w.writerow({k: r.get(k, "") for k in cols})
-    _atomic_write(path, text.getvalue())
+    atomic_write(path, text.getvalue())
     write_hdf5_table(path.with_suffix(".h5"), rows, cols)
 
 
@@ -747,7 +747,7 @@ def plot_sweep(rows: list[dict], x: str, y: str, png, keys=()) -> Path:
     mean with their standard deviation as error bars."""
     import numpy as np
 
-    from .plotting import _pyplot
+    from quanta.plotting import pyplot
 
     columns = {k for r in rows for k in r}
     for name, what in ((x, "varied key"), (y, "figure")):
@@ -756,7 +756,7 @@ def plot_sweep(rows: list[dict], x: str, y: str, png, keys=()) -> Path:
             raise QuantaError(f"--plot: the sweep table has no column {name!r} (the {what})" +
                               (f"; did you mean {close[0]!r}?" if close else f"; it has: {', '.join(sorted(columns))}"))
     others = [k for k in keys if k not in (x, "seed")]
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     groups: dict[tuple, dict] = {}
     for r in rows:

@@ -19,7 +19,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..triggers import Trigger
+from quanta.triggers import Trigger
 from . import Benchmark, example_scenes, held_bytes
 
 #: the parts a step's time is split into, in print order
@@ -65,8 +65,8 @@ def _timed(fn, part: str, totals: dict):
 @contextmanager
 def _timed_output(totals: dict):
     """Time what the run spends writing (frames, history, events, checkpoints) into ``totals["output"]``."""
-    from .. import checkpoint
-    from ..io import RunWriter
+    from quanta import checkpoint
+    from quanta.io import RunWriter
 
     patched = [(RunWriter, name) for name in ("write_frame", "write_history", "event")] + [(checkpoint, "write")]
     saved = [(obj, name, getattr(obj, name)) for obj, name in patched]
@@ -84,7 +84,7 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
     """Run ``scene`` (a :class:`quanta.scene.Scene`, or with ``resume`` = (simulation, checkpoint) of ``output``,
     a run going on) for ``seconds`` of wall time after ``warm`` seconds (and at least 3 steps) of warm-up, on the
     threads its ``[run]`` table gives; returns its particles, rate, shares and memory."""
-    from ..simulation import Simulation
+    from quanta.simulation import Simulation
     from ..throughput import particles
 
     sim, state = resume if resume is not None else (Simulation(scene), None)
@@ -149,7 +149,7 @@ def measure(scene, seconds: float, output: Path | None, warm: float = 1.0, resum
 
 def _box(sim, particles: int, threads: int):
     """The same-components box of a run's simulation with ``particles`` particles (threads pinned), or None."""
-    from ..scene import Scene
+    from quanta.scene import Scene
 
     for ph in sim.phases:
         data = ph.benchmark_box(particles)
@@ -164,7 +164,7 @@ def _resumed(run_file: Path, copy: Path, overrides: list[str]):
     """(simulation, checkpoint) of a copy of ``run_file`` and its checkpoint, to go on for as long as it is timed."""
     import shutil
 
-    from .. import checkpoint
+    from quanta import checkpoint
 
     shutil.copyfile(run_file, copy)
     shutil.copyfile(checkpoint.checkpoint_path(run_file), checkpoint.checkpoint_path(copy))
@@ -182,8 +182,8 @@ def _line(name, threads, m, box_rate) -> str:
 
 
 def bench_scenes(n=None, threads=None, steps=None, scenes=None, seconds: float = 10.0):
-    from ..errors import QuantaError
-    from ..scene import load_scene
+    from quanta.errors import QuantaError
+    from quanta.scene import load_scene
 
     if n is not None or steps is not None:
         raise QuantaError("scenes runs each scene as it is for a fixed wall time; --n and --steps do not apply "

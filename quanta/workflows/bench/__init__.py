@@ -19,7 +19,7 @@ class Benchmark:
     run: Callable[..., Iterable[str]]
 
     def __call__(self, **options) -> Iterable[str]:
-        from ..compile import loops_mode_set
+        from quanta.compile import loops_mode_set
 
         with loops_mode_set("parallel"):  # a benchmark times the parallel loops from its first step
             yield from self.run(**options)
@@ -120,7 +120,7 @@ def busy(k: int):
 
 
 #: the repository root: the scenes measured by default are its examples/*/*.toml
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def example_scenes() -> list[Path]:

@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import QuantaError, SimulationError
+from quanta.errors import QuantaError, SimulationError
 
 
 @dataclass
@@ -36,8 +36,8 @@ class Outcome:
 def run_case(scene, case: Case, out: Path, errors=None) -> Outcome:
     """Run ``scene`` with the case's overrides into ``out``; a blow-up or a refused scene is
     recorded in the outcome (``stable = False`` and the message), not raised."""
-    from ..scene import load_scene
-    from ..simulation import Simulation
+    from quanta.scene import load_scene
+    from quanta.simulation import Simulation
 
     outcome = Outcome(case, Path(out))
     t0 = time.perf_counter()

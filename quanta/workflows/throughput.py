@@ -20,7 +20,7 @@ MIN_STEPS = 50
 
 
 def _file() -> Path:
-    from .compile import cache_dir
+    from quanta.compile import cache_dir
 
     return cache_dir() / "throughput.json"
 
@@ -101,7 +101,7 @@ def measured_pace(scene, seconds: float) -> dict:
     the run before ``end_time`` (a phase's condition, e.g. a solid at rest), which no measurement of its start
     can foresee."""
     from .bench.scenes import measure
-    from .compile import loops_mode_set
+    from quanta.compile import loops_mode_set
 
     with loops_mode_set("parallel"):  # the loops the run will mostly step with
         m = measure(scene, seconds, None)
