@@ -55,6 +55,27 @@ def riemann_exact(left, right, gamma: float, x, t: float, x0: float = 0.0, tol: 
     cl, cr = np.sqrt(g * pl / rl), np.sqrt(g * pr / rr)
     if 2 * (cl + cr) / (g - 1) <= ur - ul:
         raise ValueError("the initial data generate a vacuum")
+    p, u = _star_state((rl, ul, pl, cl), (rr, ur, pr, cr), g, tol)
+    x = np.asarray(x, dtype=float)
+    s = (x - x0) / t
+    rho = np.empty_like(s)
+    vel = np.empty_like(s)
+    prs = np.empty_like(s)
+    for i, si in enumerate(s.ravel()):
+        if si <= u:  # left of the contact
+            w = _sample_left(si, (rl, ul, pl, cl), p, u, g)
+        else:  # right of the contact: the left side's pattern mirrored (x -> -x, u -> -u), the same bits
+            r_, u_, p_ = _sample_left(-si, (rr, -ur, pr, cr), p, -u, g)
+            w = (r_, -u_, p_)
+        rho.flat[i], vel.flat[i], prs.flat[i] = w
+    return (rho, vel, prs), (p, u)
+
+
+def _star_state(left, right, g: float, tol: float) -> tuple[float, float]:
+    """The star region's pressure (Newton from the two-rarefaction guess) and velocity; ``left`` and
+    ``right`` are (rho, u, p, c)."""
+    rl, ul, pl, cl = left
+    rr, ur, pr, cr = right
 
     def f(p, rk, pk, ck):
         if p > pk:  # shock
@@ -64,7 +85,6 @@ def riemann_exact(left, right, gamma: float, x, t: float, x0: float = 0.0, tol: 
         r = (p / pk) ** ((g - 1) / (2 * g))  # rarefaction
         return 2 * ck / (g - 1) * (r - 1), 1 / (rk * ck) * (p / pk) ** (-(g + 1) / (2 * g))
 
-    # two-rarefaction guess, then Newton
     p = ((cl + cr - 0.5 * (g - 1) * (ur - ul)) / (cl / pl ** ((g - 1) / (2 * g)) + cr / pr ** ((g - 1) / (2 * g)))) ** (
         2 * g / (g - 1))
     p = max(p, tol)
@@ -78,55 +98,28 @@ def riemann_exact(left, right, gamma: float, x, t: float, x0: float = 0.0, tol: 
         p = p_new
     fl, _ = f(p, rl, pl, cl)
     fr, _ = f(p, rr, pr, cr)
-    u = 0.5 * (ul + ur) + 0.5 * (fr - fl)
+    return p, 0.5 * (ul + ur) + 0.5 * (fr - fl)
 
-    x = np.asarray(x, dtype=float)
-    s = (x - x0) / t
-    rho = np.empty_like(s)
-    vel = np.empty_like(s)
-    prs = np.empty_like(s)
-    gm = (g - 1) / (g + 1)
-    for i, si in enumerate(s.ravel()):
-        if si <= u:  # left of the contact
-            if p > pl:  # left shock
-                sl = ul - cl * np.sqrt((g + 1) / (2 * g) * p / pl + (g - 1) / (2 * g))
-                if si <= sl:
-                    w = (rl, ul, pl)
-                else:
-                    w = (rl * (p / pl + gm) / (gm * p / pl + 1), u, p)
-            else:  # left rarefaction
-                shl = ul - cl
-                cs = cl * (p / pl) ** ((g - 1) / (2 * g))
-                stl = u - cs
-                if si <= shl:
-                    w = (rl, ul, pl)
-                elif si >= stl:
-                    w = (rl * (p / pl) ** (1 / g), u, p)
-                else:
-                    c = 2 / (g + 1) * (cl + (g - 1) / 2 * (ul - si))
-                    uu = 2 / (g + 1) * (cl + (g - 1) / 2 * ul + si)
-                    w = (rl * (c / cl) ** (2 / (g - 1)), uu, pl * (c / cl) ** (2 * g / (g - 1)))
-        else:  # right of the contact
-            if p > pr:  # right shock
-                sr = ur + cr * np.sqrt((g + 1) / (2 * g) * p / pr + (g - 1) / (2 * g))
-                if si >= sr:
-                    w = (rr, ur, pr)
-                else:
-                    w = (rr * (p / pr + gm) / (gm * p / pr + 1), u, p)
-            else:  # right rarefaction
-                shr = ur + cr
-                cs = cr * (p / pr) ** ((g - 1) / (2 * g))
-                str_ = u + cs
-                if si >= shr:
-                    w = (rr, ur, pr)
-                elif si <= str_:
-                    w = (rr * (p / pr) ** (1 / g), u, p)
-                else:
-                    c = 2 / (g + 1) * (cr - (g - 1) / 2 * (ur - si))
-                    uu = 2 / (g + 1) * (-cr + (g - 1) / 2 * ur + si)
-                    w = (rr * (c / cr) ** (2 / (g - 1)), uu, pr * (c / cr) ** (2 * g / (g - 1)))
-        rho.flat[i], vel.flat[i], prs.flat[i] = w
-    return (rho, vel, prs), (p, u)
+
+def _sample_left(si: float, left, p: float, u: float, g: float) -> tuple:
+    """(rho, u, p) at x/t = ``si`` left of the contact (``si <= u``); ``left`` is (rho, u, p, c)."""
+    rl, ul, pl, cl = left
+    if p > pl:  # left shock
+        sl = ul - cl * np.sqrt((g + 1) / (2 * g) * p / pl + (g - 1) / (2 * g))
+        if si <= sl:
+            return rl, ul, pl
+        gm = (g - 1) / (g + 1)
+        return rl * (p / pl + gm) / (gm * p / pl + 1), u, p
+    shl = ul - cl  # left rarefaction
+    cs = cl * (p / pl) ** ((g - 1) / (2 * g))
+    stl = u - cs
+    if si <= shl:
+        return rl, ul, pl
+    if si >= stl:
+        return rl * (p / pl) ** (1 / g), u, p
+    c = 2 / (g + 1) * (cl + (g - 1) / 2 * (ul - si))
+    uu = 2 / (g + 1) * (cl + (g - 1) / 2 * ul + si)
+    return rl * (c / cl) ** (2 / (g - 1)), uu, pl * (c / cl) ** (2 * g / (g - 1))
 
 
 def sph_interpolate(x, values, m, rho, points, h, kernel=None):
