@@ -170,113 +170,18 @@ def particle_forces(x, v, om, r, fext, mext, order, cell_start, lo, inv_cell, nc
     magnitudes of all forces on the particle (the scale of the equilibrium measure).  Returns the largest number of
     contacts of one particle (above ``K`` = ``cj.shape[1]``: the slots overflowed)."""
     n = x.shape[0]
-    K = cj.shape[1]
-    nw = wp.shape[0]
     worst = 0
     for p in prange(n):
         fxp = fext[p, 0]
         fyp = fext[p, 1]
         fm = math.sqrt(fxp * fxp + fyp * fyp)
-        mp = mext[p]
-        ktp = 0.0
-        krp = 0.0
-        # bonds
-        for k in range(bstart[p], bstart[p + 1]):
-            b = bidx[k]
-            if state[b] != INTACT:
-                continue
-            if bside[k] == 0:
-                fxp += bfx[b]
-                fyp += bfy[b]
-                mp += bmi[b]
-                a = bai[b]
-            else:
-                fxp -= bfx[b]
-                fyp -= bfy[b]
-                mp += bmj[b]
-                a = baj[b]
-            fm += math.sqrt(bfx[b] * bfx[b] + bfy[b] * bfy[b])
-            ktp += bknA[b] + bksA[b]
-            krp += bkr[b] + bksA[b] * a * a
-        # disc contacts
-        nc = 0
-        for s in range(K):
-            cj[p, s] = -1
-            cs[p, s] = 0.0
-        cx = int(math.floor((x[p, 0] - lo[0]) * inv_cell[0]))
-        cy = int(math.floor((x[p, 1] - lo[1]) * inv_cell[1]))
-        cx = min(max(cx, 0), ncx - 1)
-        cy = min(max(cy, 0), ncy - 1)
-        if kn == 0.0 and ks == 0.0:  # no contact law: nothing to search for
-            cy = -10
-        for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for gx in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = gy * ncx + gx
-                for q in range(cell_start[c], cell_start[c + 1]):
-                    j = order[q]
-                    if j == p:
-                        continue
-                    dx = x[j, 0] - x[p, 0]
-                    dy = x[j, 1] - x[p, 1]
-                    rsum = r[p] + r[j]
-                    d2 = dx * dx + dy * dy
-                    if d2 >= rsum * rsum:
-                        continue
-                    if _suppressed(p, j, bstart, bidx, bside, bi, bj, state, bond_contact):
-                        continue
-                    d = math.sqrt(d2)
-                    nx = dx / d
-                    ny = dy / d
-                    tx = -ny
-                    ty = nx
-                    ov = rsum - d
-                    ap = r[p] - 0.5 * ov
-                    aq = r[j] - 0.5 * ov
-                    # shear increment: tangential velocity of j relative to p at the contact point
-                    dvx = v[j, 0] - v[p, 0]
-                    dvy = v[j, 1] - v[p, 1]
-                    vt = (dvx * tx + dvy * ty) - (om[p] * ap + om[j] * aq)
-                    old = 0.0
-                    for s in range(K):
-                        if cj_old[p, s] == j:
-                            old = cs_old[p, s]
-                            break
-                    f_n = kn * ov
-                    f_s = old + ks * vt * dt
-                    lim = mu * f_n
-                    if f_s > lim:
-                        f_s = lim
-                    elif f_s < -lim:
-                        f_s = -lim
-                    if nc < K:
-                        cj[p, nc] = j
-                        cs[p, nc] = f_s
-                    nc += 1
-                    fxp += -f_n * nx + f_s * tx
-                    fyp += -f_n * ny + f_s * ty
-                    mp += ap * f_s
-                    fm += math.sqrt(f_n * f_n + f_s * f_s)
-                    ktp += kn + ks
-                    krp += ks * ap * ap
-        # rigid walls: frictionless linear springs, with a normal dashpot where wzeta > 0
-        for w in range(nw):
-            ov = r[p] - ((x[p, 0] - wp[w, 0]) * wn[w, 0] + (x[p, 1] - wp[w, 1]) * wn[w, 1])
-            if ov > 0.0:
-                f_w = wkn[w] * ov
-                if wzeta[w] > 0.0:
-                    vn = (v[p, 0] - wv[w, 0]) * wn[w, 0] + (v[p, 1] - wv[w, 1]) * wn[w, 1]
-                    f_w -= 2.0 * wzeta[w] * math.sqrt(wkn[w] * m[p]) * vn
-                fwx = f_w * wn[w, 0]
-                fwy = f_w * wn[w, 1]
-                fxp += fwx
-                fyp += fwy
-                fwall[w, p, 0] = fwx
-                fwall[w, p, 1] = fwy
-                fm += abs(f_w)
-                ktp += wkn[w]
-            else:
-                fwall[w, p, 0] = 0.0
-                fwall[w, p, 1] = 0.0
+        fxp, fyp, mp, fm, ktp, krp = _bond_loads(p, fxp, fyp, mext[p], fm, bstart, bidx, bside, state,
+                                                 bfx, bfy, bmi, bmj, bknA, bksA, bkr, bai, baj)
+        fxp, fyp, mp, fm, ktp, krp, nc = _contact_loads(p, fxp, fyp, mp, fm, ktp, krp, x, v, om, r, order,
+                                                        cell_start, lo, inv_cell, ncx, ncy, bstart, bidx, bside,
+                                                        bi, bj, state, bond_contact, kn, ks, mu, cj_old, cs_old,
+                                                        cj, cs, dt)
+        fxp, fyp, fm, ktp = _wall_loads(p, fxp, fyp, fm, ktp, x, v, r, wp, wn, wkn, wzeta, wv, m, fwall)
         if nc > worst:
             worst = nc
         F[p, 0] = fxp
@@ -286,6 +191,125 @@ def particle_forces(x, v, om, r, fext, mext, order, cell_start, lo, inv_cell, nc
         krot[p] = krp
         fmag[p] = fm
     return worst
+
+
+@njit(cache=True)
+def _bond_loads(p, fxp, fyp, mp, fm, bstart, bidx, bside, state, bfx, bfy, bmi, bmj, bknA, bksA, bkr, bai, baj):
+    """Particle p's intact bonds added to its force, torque and force-magnitude sum; its bond stiffness
+    sums (translational, rotational) from zero."""
+    ktp = 0.0
+    krp = 0.0
+    for k in range(bstart[p], bstart[p + 1]):
+        b = bidx[k]
+        if state[b] != INTACT:
+            continue
+        if bside[k] == 0:
+            fxp += bfx[b]
+            fyp += bfy[b]
+            mp += bmi[b]
+            a = bai[b]
+        else:
+            fxp -= bfx[b]
+            fyp -= bfy[b]
+            mp += bmj[b]
+            a = baj[b]
+        fm += math.sqrt(bfx[b] * bfx[b] + bfy[b] * bfy[b])
+        ktp += bknA[b] + bksA[b]
+        krp += bkr[b] + bksA[b] * a * a
+    return fxp, fyp, mp, fm, ktp, krp
+
+
+@njit(cache=True)
+def _contact_loads(p, fxp, fyp, mp, fm, ktp, krp, x, v, om, r, order, cell_start, lo, inv_cell, ncx, ncy,
+                   bstart, bidx, bside, bi, bj, state, bond_contact, kn, ks, mu, cj_old, cs_old, cj, cs, dt):
+    """Particle p's contacts with other discs (cell search over the 3x3 neighbour cells), added to its
+    loads; its shear history rewritten in row p of ``cj``/``cs``. Also returns its number of contacts."""
+    K = cj.shape[1]
+    nc = 0
+    for s in range(K):
+        cj[p, s] = -1
+        cs[p, s] = 0.0
+    cx = int(math.floor((x[p, 0] - lo[0]) * inv_cell[0]))
+    cy = int(math.floor((x[p, 1] - lo[1]) * inv_cell[1]))
+    cx = min(max(cx, 0), ncx - 1)
+    cy = min(max(cy, 0), ncy - 1)
+    if kn == 0.0 and ks == 0.0:  # no contact law: nothing to search for
+        cy = -10
+    for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        for gx in range(max(cx - 1, 0), min(cx + 2, ncx)):
+            c = gy * ncx + gx
+            for q in range(cell_start[c], cell_start[c + 1]):
+                j = order[q]
+                if j == p:
+                    continue
+                dx = x[j, 0] - x[p, 0]
+                dy = x[j, 1] - x[p, 1]
+                rsum = r[p] + r[j]
+                d2 = dx * dx + dy * dy
+                if d2 >= rsum * rsum:
+                    continue
+                if _suppressed(p, j, bstart, bidx, bside, bi, bj, state, bond_contact):
+                    continue
+                d = math.sqrt(d2)
+                nx = dx / d
+                ny = dy / d
+                tx = -ny
+                ty = nx
+                ov = rsum - d
+                ap = r[p] - 0.5 * ov
+                aq = r[j] - 0.5 * ov
+                # shear increment: tangential velocity of j relative to p at the contact point
+                dvx = v[j, 0] - v[p, 0]
+                dvy = v[j, 1] - v[p, 1]
+                vt = (dvx * tx + dvy * ty) - (om[p] * ap + om[j] * aq)
+                old = 0.0
+                for s in range(K):
+                    if cj_old[p, s] == j:
+                        old = cs_old[p, s]
+                        break
+                f_n = kn * ov
+                f_s = old + ks * vt * dt
+                lim = mu * f_n
+                if f_s > lim:
+                    f_s = lim
+                elif f_s < -lim:
+                    f_s = -lim
+                if nc < K:
+                    cj[p, nc] = j
+                    cs[p, nc] = f_s
+                nc += 1
+                fxp += -f_n * nx + f_s * tx
+                fyp += -f_n * ny + f_s * ty
+                mp += ap * f_s
+                fm += math.sqrt(f_n * f_n + f_s * f_s)
+                ktp += kn + ks
+                krp += ks * ap * ap
+    return fxp, fyp, mp, fm, ktp, krp, nc
+
+
+@njit(cache=True)
+def _wall_loads(p, fxp, fyp, fm, ktp, x, v, r, wp, wn, wkn, wzeta, wv, m, fwall):
+    """The rigid walls' forces on particle p (frictionless linear springs, with a normal dashpot where
+    wzeta > 0) added to its loads and kept in ``fwall[w, p]``."""
+    for w in range(wp.shape[0]):
+        ov = r[p] - ((x[p, 0] - wp[w, 0]) * wn[w, 0] + (x[p, 1] - wp[w, 1]) * wn[w, 1])
+        if ov > 0.0:
+            f_w = wkn[w] * ov
+            if wzeta[w] > 0.0:
+                vn = (v[p, 0] - wv[w, 0]) * wn[w, 0] + (v[p, 1] - wv[w, 1]) * wn[w, 1]
+                f_w -= 2.0 * wzeta[w] * math.sqrt(wkn[w] * m[p]) * vn
+            fwx = f_w * wn[w, 0]
+            fwy = f_w * wn[w, 1]
+            fxp += fwx
+            fyp += fwy
+            fwall[w, p, 0] = fwx
+            fwall[w, p, 1] = fwy
+            fm += abs(f_w)
+            ktp += wkn[w]
+        else:
+            fwall[w, p, 0] = 0.0
+            fwall[w, p, 1] = 0.0
+    return fxp, fyp, fm, ktp
 
 
 @njit(cache=True, inline="always")
