@@ -270,42 +270,11 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     """
     imports = []
     deps = []
-
-    def use(cls, alias, attrs):
-        imports.append(f"from {cls.__module__} import {cls.__qualname__} as {alias}")
-        for attr, name in attrs:
-            imports.append(f"{name} = _inline({alias}.{attr})")
-        deps.append(cls)
-
     rate = density.kind == "rate"
-    use(type(kernel), "_kernel", [("F", "kernel_F"), ("W", "kernel_W")])
-    use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed"), ("density", "eos_density")])
-    seen = {}
-    for k, model in enumerate(wall_models, start=1):
-        use(type(model), f"_wall{k}", [("velocity", f"wall{k}_velocity")])
-        seen[k] = model
-    if body_force is not None:
-        use(type(body_force), "_body", [("accel", "body_accel")])
-    if shifting is not None:
-        use(type(shifting), "_shift", [("step", "shift_step")])
-    carried = [k for k, model in seen.items() if getattr(model, "carried", False)]
-    terms = [t for c in (pressure_gradient, energy, heat, xsph, shifting, viscosity) if c is not None
-             for t in c.pair_terms()]
-    own = [p for c in extra for p in c.passes()]
-    fields = [f for p in own for f, _ in p.fields]
-    terms += [t for c in extra for t in c.pair_terms()]
-    source, more, owners, rates_extra = rates_source(terms, wall_models, energy=energy is not None,
-                                                     body_force=body_force is not None, carried_kinds=carried,
-                                                     fields=fields)
-    imports += more
-    deps += owners
-    pass_args = {"rates": rates_extra}
-    for p in own:
-        src, more, owners, args = gather_pass_source(p, energy=energy is not None)
-        source += src
-        imports += more
-        deps += owners
-        pass_args[f"pass_{p.name}"] = args
+    carried = _use_components(imports, deps, kernel, eos, wall_models, body_force, shifting)
+    source, pass_args = _rates_and_passes(imports, deps, (pressure_gradient, energy, heat, xsph, shifting, viscosity),
+                                          extra, wall_models, carried, energy=energy is not None,
+                                          body_force=body_force is not None)
     source = source.replace("{NEIGHBOURS}", NEIGHBOURS)
     sound = any(getattr(c, "needs_sound_speed", False) for c in (viscosity, heat, *extra) if c is not None)
     source = source.replace("{CA}", "cs[ia]" if sound else "0.0").replace("{CB}", "cs[ib]" if sound else "0.0")
@@ -318,23 +287,7 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         deps += owners
         source = dens.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     if any(m.extrapolates for m in wall_models):
-        pw = ("                pw = (sp + (gx - aw[ia, 0]) * srx + (gy - aw[ia, 1]) * sry) / sw\n" if carried
-              else "                pw = (sp + gx * srx + gy * sry) / sw\n")
-        vt = old_vt = ("                vt[ia, 0] = 2.0 * v[ia, 0] - svx / sw\n"
-                       "                vt[ia, 1] = 2.0 * v[ia, 1] - svy / sw\n")
-        if carried:  # carried boundary particles of an inviscid fluid show it their own velocity (set_prm[1] = 0)
-            vt = ("                if ka == " + str(carried[0]) + " and set_prm[setx[ia]][1] < 0.5:\n"
-                  "                    vt[ia, 0] = v[ia, 0]\n                    vt[ia, 1] = v[ia, 1]\n"
-                  "                else:\n" + "".join("    " + line + "\n" for line in old_vt.splitlines()))
-        source = (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity).replace("{PW}\n", pw)
-                  .replace("{VT}", vt)
-                  # a gas's carried boundary particles take the energy of the gas around them too: their density
-                  # (in the gas's density sums) is rho(p_w, e_w), not that of the reference energy
-                  .replace("{SE_INIT}", "            se = 0.0\n" if carried and energy is not None else "")
-                  .replace("{SE_ADD}", "                        se += e[ib] * w\n" if carried and energy is not None else "")
-                  .replace("{SE_SET}", f"                if ka == {carried[0]}:\n                    e[ia] = se / sw\n"
-                           if carried and energy is not None else "")
-                  .replace("{EA}", "e[ia]" if energy is not None else "0.0")) + source
+        source = wall_extrapolate_source(gravity, carried, energy is not None) + source
     if zones:
         source = ZONE_GATHER.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     skip = not all(m.in_pressure for m in wall_models)
@@ -344,16 +297,91 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
         source = density_sum_source(True, skip).replace("{NEIGHBOURS}", NEIGHBOURS) + source
     eos_src = EOS_AND_LIMITS.replace("{CS}\n", "        cs[i] = eos_sound_speed(rho[i], {EI}, eos_prm[mat[i]])\n" if sound else "")
     eos_src = eos_src.replace("{EI}", "e[i]" if energy is not None else "0.0")
+    source = _specialise(source, kernel, variable_h, energy is not None, wall_models, materials)
+    source = HEADER.format(imports="\n".join(imports)) + eos_src + source
+    return source, deps, pass_args
+
+
+def _use_components(imports, deps, kernel, eos, wall_models, body_force, shifting) -> list:
+    """The imports of the components' scalar functions (appended to ``imports``, their classes to ``deps``);
+    returns the kinds of the carried wall models."""
+    def use(cls, alias, attrs):
+        imports.append(f"from {cls.__module__} import {cls.__qualname__} as {alias}")
+        for attr, name in attrs:
+            imports.append(f"{name} = _inline({alias}.{attr})")
+        deps.append(cls)
+
+    use(type(kernel), "_kernel", [("F", "kernel_F"), ("W", "kernel_W")])
+    use(type(eos), "_eos", [("pressure", "eos_pressure"), ("sound_speed", "eos_sound_speed"), ("density", "eos_density")])
+    seen = {}
+    for k, model in enumerate(wall_models, start=1):
+        use(type(model), f"_wall{k}", [("velocity", f"wall{k}_velocity")])
+        seen[k] = model
+    if body_force is not None:
+        use(type(body_force), "_body", [("accel", "body_accel")])
+    if shifting is not None:
+        use(type(shifting), "_shift", [("step", "shift_step")])
+    return [k for k, model in seen.items() if getattr(model, "carried", False)]
+
+
+def _rates_and_passes(imports, deps, components, extra, wall_models, carried, *, energy: bool,
+                      body_force: bool) -> tuple[str, dict]:
+    """``rates`` (with ``carried_reaction``) from the pair terms of ``components`` (those not None) and of
+    ``extra``, then each gather pass ``extra`` declares (imports and classes appended); returns
+    ``(source, each pass's extra arguments)``."""
+    terms = [t for c in components if c is not None for t in c.pair_terms()]
+    own = [p for c in extra for p in c.passes()]
+    fields = [f for p in own for f, _ in p.fields]
+    terms += [t for c in extra for t in c.pair_terms()]
+    source, more, owners, rates_extra = rates_source(terms, wall_models, energy=energy, body_force=body_force,
+                                                     carried_kinds=carried, fields=fields)
+    imports += more
+    deps += owners
+    pass_args = {"rates": rates_extra}
+    for p in own:
+        src, more, owners, args = gather_pass_source(p, energy=energy)
+        source += src
+        imports += more
+        deps += owners
+        pass_args[f"pass_{p.name}"] = args
+    return source, pass_args
+
+
+def wall_extrapolate_source(gravity: str, carried: list, energy: bool) -> str:
+    """``wall_extrapolate``, its gravity lines ``gravity``; with carried boundary particles (kinds ``carried``)
+    their acceleration in the pressure, their own velocity for an inviscid fluid and, with ``energy``, their
+    energy from the fluid's."""
+    pw = ("                pw = (sp + (gx - aw[ia, 0]) * srx + (gy - aw[ia, 1]) * sry) / sw\n" if carried
+          else "                pw = (sp + gx * srx + gy * sry) / sw\n")
+    vt = old_vt = ("                vt[ia, 0] = 2.0 * v[ia, 0] - svx / sw\n"
+                   "                vt[ia, 1] = 2.0 * v[ia, 1] - svy / sw\n")
+    if carried:  # carried boundary particles of an inviscid fluid show it their own velocity (set_prm[1] = 0)
+        vt = ("                if ka == " + str(carried[0]) + " and set_prm[setx[ia]][1] < 0.5:\n"
+              "                    vt[ia, 0] = v[ia, 0]\n                    vt[ia, 1] = v[ia, 1]\n"
+              "                else:\n" + "".join("    " + line + "\n" for line in old_vt.splitlines()))
+    return (WALL_EXTRAPOLATE.replace("{NEIGHBOURS}", NEIGHBOURS).replace("{GRAVITY}", gravity).replace("{PW}\n", pw)
+            .replace("{VT}", vt)
+            # a gas's carried boundary particles take the energy of the gas around them too: their density
+            # (in the gas's density sums) is rho(p_w, e_w), not that of the reference energy
+            .replace("{SE_INIT}", "            se = 0.0\n" if carried and energy else "")
+            .replace("{SE_ADD}", "                        se += e[ib] * w\n" if carried and energy else "")
+            .replace("{SE_SET}", f"                if ka == {carried[0]}:\n                    e[ia] = se / sw\n"
+                     if carried and energy else "")
+            .replace("{EA}", "e[ia]" if energy else "0.0"))
+
+
+def _specialise(source: str, kernel, variable_h: bool, energy: bool, wall_models, materials: int) -> str:
+    """The gather loops' cells and cut (one h or varying h), the energy of b, and the kind and material
+    indices folded away where there are no walls or one fluid."""
     cut = CUT_VARIABLE.replace("{SUPPORT2}", repr(float(kernel.support) ** 2)) if variable_h else CUT_CONSTANT
     cells = CELLS_VARIABLE.replace("{HALF_SUPPORT}", repr(0.5 * float(kernel.support) * (1.0 + 1e-9))) if variable_h \
         else CELLS_CONSTANT
     source = source.replace("{CARRIED_CELLS}", cells.replace("{A}", "ib").replace("{XA}", "xw").replace("{YA}", "yw"))
     source = source.replace("{CELLS}", cells.replace("{A}", "ia").replace("{XA}", "xa").replace("{YA}", "ya"))
-    source = source.replace("{EB}", "e[ib]" if energy is not None else "0.0")
+    source = source.replace("{EB}", "e[ib]" if energy else "0.0")
     source = source.replace("{CUT}", cut).replace("{HA}", "hh[ia]" if variable_h else "h")
     if not wall_models:  # every particle is fluid (kind 0): the kind tests fold away (13 % of a pass, measured)
         source = source.replace("kind[ia]", "0").replace("kind[ib]", "0")
     if materials == 1:  # one fluid: every material index (walls take their fluid's) is 0
         source = source.replace("mat[ia]", "0").replace("mat[ib]", "0")
-    source = HEADER.format(imports="\n".join(imports)) + eos_src + source
-    return source, deps, pass_args
+    return source

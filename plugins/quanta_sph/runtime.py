@@ -69,7 +69,18 @@ class SPHRuntime(Phase):
     def __init__(self, scene, cfg):
         self.scene = scene
         self.cfg = cfg
-        core = scene.core
+        self._init_components(cfg)
+        self._init_domain(scene.core)
+        self._init_forces_and_time_step(scene, cfg)
+        self._init_materials(cfg.fluids)
+        kind_of = self._init_wall_kinds(scene, cfg)
+        self._init_store(cfg, kind_of)
+        self._init_loops(cfg)
+        self._init_run_state(cfg)
+
+    # -- set-up (the parts of __init__, in order) --------------------------------------------
+    def _init_components(self, cfg):
+        """The components of the [sph] slots, their parameter rows, h and the cut."""
         comps = cfg.components
         self.kernel, self.density, self.eos, self.viscosity = (comps[s] for s in ("kernel", "density", "eos", "viscosity"))
         self.pressure_gradient = comps["pressure_gradient"]
@@ -88,6 +99,9 @@ class SPHRuntime(Phase):
         self.h = cfg.table.h_over_dx * dx
         self.rc = self.kernel.support * self.h
         self.shift_prm = (self.shifting.prm(dx, self.kernel.W(dx, self.h)) if self.shifting is not None else _EMPTY1)
+
+    def _init_domain(self, core):
+        """The box, its periodic axes and the cell grid."""
         box = core.domain.box
         self.per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
         self.lo = np.array([box[0][0], box[1][0]])
@@ -101,6 +115,10 @@ class SPHRuntime(Phase):
         self.cell_h = self.h
         self._hc = np.zeros(self.grid.ncell + 1)
         self._gp = self.grid.params()
+
+    def _init_forces_and_time_step(self, scene, cfg):
+        """The body force, the periodic wrap, the time-step bounds and factors, the health limits."""
+        core = scene.core
         bf = scene.slots.get("body_force")
         self.body_force = None if bf is None or (hasattr(bf, "is_zero") and bf.is_zero()) else bf
         self.bf_prm = self.body_force.prm() if self.body_force is not None else _EMPTY1
@@ -110,8 +128,8 @@ class SPHRuntime(Phase):
         self.factors = cfg.table.time_step    # this phase's safety factors: cfl, viscous, force
         self.limits_cfg = cfg.table.limits
 
-        # materials: one per fluid
-        fluids = cfg.fluids
+    def _init_materials(self, fluids):
+        """Materials: one per fluid."""
         self.eos_prm = np.array([self.eos.material_params(f.rho0) for f in fluids])
         self.rho0 = np.array([f.rho0 for f in fluids])
         self.c0 = np.array([self.eos.c0(f.rho0) for f in fluids])
@@ -119,7 +137,8 @@ class SPHRuntime(Phase):
         self.mu_mat = self.rho0 * self.nu
         self.visc_prm = self.viscosity.prm() if self.viscosity is not None else _EMPTY1
 
-        # wall models -> kind codes
+    def _init_wall_kinds(self, scene, cfg) -> dict:
+        """Wall models -> kind codes, and what each kind takes part in; returns the kind of each wall model's type."""
         self.wall_models = []
         kind_of = {}
         for ws in cfg.walls:
@@ -129,7 +148,7 @@ class SPHRuntime(Phase):
                 kind_of[key] = len(self.wall_models)
         # boundary particles carried by another phase's bodies: a kind of their own, made when a coupling
         # law that places them names one of these fluids (their particles come at the law's set-up)
-        fluid_names = {f.name for f in fluids}
+        fluid_names = {f.name for f in cfg.fluids}
         self.carried_kind = 0
         if any(getattr(c.law, "boundary_particles", False) and c.between[0] in fluid_names
                for c in getattr(scene, "couplings", [])):
@@ -150,12 +169,29 @@ class SPHRuntime(Phase):
         self.summation = self.density.kind == "sum"
         self.shepard_every = int(getattr(self.density.params, "shepard_every", 0) or 0)
         self._filter_count = 0
+        return kind_of
 
-        # particle store
+    def _init_store(self, cfg, kind_of):
+        """The particle store: its fields, the fluid and wall sets, their parameter rows, the permuted fields."""
         n_f = [len(x) for x in cfg.fluid_x]
         n_w = [len(ws.x) for ws in cfg.walls]
         n = sum(n_f) + sum(n_w)
         st = self.store = ParticleStore(n)
+        self._add_fields(cfg)
+        self.set_prm_rows = []
+        i0, set_index = self._fill_fluid_sets(cfg)
+        self._fill_wall_sets(cfg, kind_of, i0, set_index)
+        st.assign_ids()
+        width = max(len(r) for r in self.set_prm_rows)
+        self.set_prm = np.zeros((len(self.set_prm_rows), width))
+        for i, r in enumerate(self.set_prm_rows):
+            self.set_prm[i, : len(r)] = r
+        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall",
+                                                           "a_carried", "f_react", *self.own_fields)]
+
+    def _add_fields(self, cfg):
+        """The store's fields: the core ones, those the components and walls need, the extra components' own."""
+        st = self.store
         for name in ("x", "v", "a", "m", "rho", "drho", "p", "id", "set", "mat", "kind"):
             st.add_field(FIELDS[name])
         self.needs_sound_speed = any(getattr(c, "needs_sound_speed", False)
@@ -189,10 +225,13 @@ class SPHRuntime(Phase):
                 for f, desc in gp.fields:
                     st.add_field(FieldSpec(f, (), np.float64, f"{desc} ({c.role}: {c.name})"))
                     self.own_fields.append(f)
-        self.set_prm_rows = []
+
+    def _fill_fluid_sets(self, cfg) -> tuple[int, int]:
+        """The fluids' particles and sets, first in the store; returns (next row, next set index)."""
+        st = self.store
         i0 = 0
         set_index = 0
-        for fi, (f, xs) in enumerate(zip(fluids, cfg.fluid_x)):
+        for fi, (f, xs) in enumerate(zip(cfg.fluids, cfg.fluid_x)):
             sl = slice(i0, i0 + len(xs))
             st["x"][sl] = xs
             st["v"][sl] = cfg.fluid_v[fi]
@@ -212,6 +251,13 @@ class SPHRuntime(Phase):
             self.set_prm_rows.append(np.zeros(1))
             set_index += 1
             i0 += len(xs)
+        return i0, set_index
+
+    def _fill_wall_sets(self, cfg, kind_of, i0, set_index):
+        """The walls' particles and sets, after the fluids' (from row ``i0``, set ``set_index``)."""
+        st = self.store
+        fluids = cfg.fluids
+        dx = cfg.spacing
         for ws in cfg.walls:
             sl = slice(i0, i0 + len(ws.x))
             fl = fluids[ws.fluid_index]
@@ -234,22 +280,21 @@ class SPHRuntime(Phase):
                                                           "rho0": fl.rho0, "h": self.h}))
             set_index += 1
             i0 += len(ws.x)
-        st.assign_ids()
-        width = max(len(r) for r in self.set_prm_rows)
-        self.set_prm = np.zeros((len(self.set_prm_rows), width))
-        for i, r in enumerate(self.set_prm_rows):
-            self.set_prm[i, : len(r)] = r
-        self.permuted = [k for k in st.arrays if k not in ("a", "drho", "p", "cs", "dv_xsph", "de", "dr_shift", "v_wall",
-                                                           "a_carried", "f_react", *self.own_fields)]
 
+    def _init_loops(self, cfg):
+        """The generated loops for these components: their source, compiled (and the extra components' rows)."""
         source, deps, self.pass_args = generate(
             self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force, self.xsph,
             self.energy, self.heat, self.shifting, variable_h=self.smoothing is not None,
             pressure_gradient=self.pressure_gradient, diffusion=self.diffusion, zones=bool(cfg.zones),
-            materials=len(fluids), extra=self.extra)
+            materials=len(cfg.fluids), extra=self.extra)
         self._rows = {type(c): np.asarray(c.prm(), np.float64) for c in self.extra}
         self.source = source
         self.loops = Loops.generated(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
+
+    def _init_run_state(self, cfg):
+        """Timings, counters and versions of the run, and the open-boundary zones."""
+        st = self.store
         self.timings = {"neighbours": 0.0, "rates": 0.0, "other": 0.0}
         self.leaving = cfg.table.leaving
         self.deleted = np.zeros(len(st.sets), np.int64)  # particles deleted per set (leaving = "delete")
@@ -486,13 +531,32 @@ class SPHRuntime(Phase):
 
     def stages(self) -> list[Stage]:
         names = self.component_names()
-        walls = [f"wall: {m.name}" for m in self.wall_models]
         rho_kick = ", e += dt/2 de" if self.energy is not None else ""
         drift = ("x += dt (v + dv_xsph)" if self.xsph is not None else "x += dt v") + \
             (" + dr_shift" if self.shifting is not None else "")
         out = [Stage("sph", "predict", "kick_drift", ["integrator: leapfrog"] +
                      ([f"velocity_correction: {self.xsph.name}"] if self.xsph is not None else []),
                      f"v += dt/2 a{rho_kick}, {drift}", self._predict)]
+        out += self._boundary_stages()
+        out.append(Stage("sph", "neighbours", "cell_list", [],
+                         f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.grid.radius:.4g} m"
+                         + (" (the support of the fluid's mean h, rebuilt when it changes by 20 %; each particle visits "
+                            "the cells its pairs can reach)" if self.smoothing is not None else "")
+                         + "; arrays reordered by cell (removed particles compacted out)", self._neighbours))
+        out += self._density_stages(names)
+        out += self._eos_stages(names)
+        out += self._rate_stages(names)
+        if "f_couple" in self.store:
+            out[0].detail += " (+ dt f_couple / m first: the coupling force's impulse over the whole step)"
+        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
+        leave = "particles leaving the domain" if self.leaving == "stop" else "(leaving particles are deleted)"
+        out.append(Stage("sph", "check", "blow_up_check", [],
+                         f"NaN/inf, density ratio, Mach number, {leave} (run by the loop after each step)"))
+        return out
+
+    def _boundary_stages(self) -> list[Stage]:
+        """The stages of the boundaries slot: periodic wrap, open boundaries, deletion of leaving particles."""
+        out = []
         if self.periodic is not None:
             axes = ", ".join(self.periodic.params.axes)
             out.append(Stage("sph", "boundaries", "periodic_wrap", ["boundary: periodic"],
@@ -506,11 +570,11 @@ class SPHRuntime(Phase):
             out.append(Stage("sph", "boundaries", "delete_leaving", [],
                              "fluid particles past a non-periodic side of the box are deleted (counted per fluid)",
                              self._leaving))
-        out.append(Stage("sph", "neighbours", "cell_list", [],
-                         f"counting-sort cell list, {self.grid.n[0]} x {self.grid.n[1]} cells of >= {self.grid.radius:.4g} m"
-                         + (" (the support of the fluid's mean h, rebuilt when it changes by 20 %; each particle visits "
-                            "the cells its pairs can reach)" if self.smoothing is not None else "")
-                         + "; arrays reordered by cell (removed particles compacted out)", self._neighbours))
+        return out
+
+    def _density_stages(self, names) -> list[Stage]:
+        """The stages of the density slot: summation or rate, smoothing length or Shepard filter, zone state."""
+        out = []
         if self.summation:
             out.append(Stage("sph", "density", "density_sum", [names["density"]],
                              "summation rho = sum m_b W_ab over fluid and in-pressure wall particles",
@@ -533,11 +597,21 @@ class SPHRuntime(Phase):
                              "zone particles: prescribed fields set, the others from the fluid at the point mirrored "
                              "across the interface (Shepard sum)" + ("; their h from that density" if self.smoothing
                                                                     is not None else ""), self._zone_state))
-        out.append(Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure))
+        return out
+
+    def _eos_stages(self, names) -> list[Stage]:
+        """The stages of the eos slot: pressure, wall extrapolation."""
+        out = [Stage("sph", "eos", "pressure", [names["eos"]], "p = p(rho) for every particle", self._pressure)]
         if self.extrapolating:
             models = ", ".join(f"wall: {m.name}" for m in self.wall_models if m.extrapolates)
             out.append(Stage("sph", "eos", "wall_extrapolation", [models],
                              "wall p, rho and no-slip velocity from the fluid neighbours (Adami 2012)", self._wall_extrapolate))
+        return out
+
+    def _rate_stages(self, names) -> list[Stage]:
+        """The stages of the rates slot: the extra components' gather passes, the pair loop, the zones' hold."""
+        out = []
+        walls = [f"wall: {m.name}" for m in self.wall_models]
         for c in self.extra:
             for gp in c.passes():
                 out.append(Stage("sph", "rates", f"pass_{gp.name}", [f"{c.role}: {c.name}"],
@@ -560,12 +634,6 @@ class SPHRuntime(Phase):
             out.append(Stage("sph", "rates", "zone_hold", self._zone_components(),
                              "zone particles keep the velocity they were given: a (and de, XSPH, shift) = 0",
                              self._zone_hold))
-        if "f_couple" in self.store:
-            out[0].detail += " (+ dt f_couple / m first: the coupling force's impulse over the whole step)"
-        out.append(Stage("sph", "correct", "kick", ["integrator: leapfrog"], f"v += dt/2 a{rho_kick}", self._correct))
-        leave = "particles leaving the domain" if self.leaving == "stop" else "(leaving particles are deleted)"
-        out.append(Stage("sph", "check", "blow_up_check", [],
-                         f"NaN/inf, density ratio, Mach number, {leave} (run by the loop after each step)"))
         return out
 
     def _zone_components(self):
