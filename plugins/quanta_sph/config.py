@@ -233,132 +233,201 @@ def _inside(lo, hi, blo, bhi, tol):
     return lo >= blo - tol and hi <= bhi + tol
 
 
+@dataclass
+class _Validation:
+    """What the sections of :func:`validate_sph` share: the file, every problem found so far (in the
+    order found), the ``[sph]`` table with its components, and once the tables are read, the domain."""
+
+    file: str
+    registry: Any
+    problems: list[Problem] = field(default_factory=list)
+    table: SPHTable | None = None
+    components: dict[str, Any] = field(default_factory=dict)
+    extra: list = field(default_factory=list)       # components of installed plugins' pair-term slots
+    chosen: dict = field(default_factory=dict)      # slot -> table filled in by default (recipes.py)
+    flow_class: str | None = None
+    decided: bool = True                            # False: the flow class waits for the particles
+    # the domain, set once the tables are read (geometry and after)
+    box: Any = None
+    per: tuple[bool, bool] = (False, False)
+    dx: float = 0.0
+    tol: float = 0.0
+    budget: Budget | None = None                    # the particles' memory budget
+
+
 def validate_sph(sub: dict, core, registry, file: str):
     """Validate the SPH tables of a scene.  Returns ``(SPHConfig or None, problems)``."""
-    problems: list[Problem] = []
-    chosen, flow_class, decided = {}, None, True
-    if "sph" not in sub:
-        problems.append(Problem(file, "sph", MISSING,
-                                'required table: [sph] with kernel = {name = "cubic_spline"}, eos = {name = "tait", c0 = ...}'))
-        table = None
-    else:
-        raw_sph, chosen, flow_class, decided = _raw_defaults(sub, registry)
-        extra_raw = {}
-        if isinstance(raw_sph, dict):  # slots of installed plugins' pair terms (quanta_sph.terms.TermComponent)
-            roles = term_roles(registry, known=SLOTS)
-            extra_raw = {k: v for k, v in raw_sph.items() if k in roles}
-            raw_sph = {k: v for k, v in raw_sph.items() if k not in roles}
-        table, p = validate_model(raw_sph, SPHTable, "sph", file)
-        problems += p
-    components: dict[str, Any] = {}
-    extra: list = []
-    if table is not None:
-        components, p = validate_slots(table, SLOTS, "sph", registry, file)
-        problems += p
-        for role, raw in extra_raw.items():
-            comp, p = validate_slot(raw, role, f"sph.{role}", registry, file)
-            problems += p
-            if comp is not None:
-                components[role] = comp
-                extra.append(comp)
-        lim = table.limits
-        if not lim.min_density_ratio < lim.max_density_ratio:
-            problems.append(Problem(file, "sph.limits.min_density_ratio", lim.min_density_ratio,
-                                    f"must be below sph.limits.max_density_ratio = {lim.max_density_ratio:g}"))
+    s = _Validation(file, registry)
+    _sph_table(s, sub)
+    fluids, fluid_ok = _fluid_tables(s, sub)
+    walls_cfg, p = _model_tables(sub, "wall", WallConfig, "wall", registry, file)
+    s.problems += p
+    zones_cfg, p = _model_tables(sub, "open_boundary", OpenBoundaryConfig, "open_boundary", registry, file)
+    s.problems += p
 
+    # ---- cross checks -------------------------------------------------------------
+    _cross_checks(s, fluids, walls_cfg, zones_cfg)
+    if core is None or s.table is None or not fluid_ok or not fluids:
+        return None, s.problems
+
+    # ---- geometry -----------------------------------------------------------------
+    (bx0, bx1), (by0, by1) = core.domain.box
+    s.box = core.domain.box
+    s.per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
+    s.dx = fluids[0].fill.spacing
+    s.tol = 1e-9 * max(bx1 - bx0, by1 - by0)
+    s.budget = Budget()  # fills, walls and zones together
+    fluid_x = _fill_points(s, fluids)
+    if any(pts is None for pts in fluid_x):  # nothing more to check on particles there is no room for
+        return None, s.problems
+    if _grid_refused(s):
+        return None, s.problems
+    _periodic_checks(s, walls_cfg)
+    walls = _wall_sets(s, walls_cfg, fluids)
+    if len(walls) < len(walls_cfg):  # one had no room in memory: nothing more to check on walls not made
+        return None, s.problems
+    if walls:
+        _wall_overlaps(s, fluids, fluid_x, walls_cfg, walls)
+    zones, p = _zones(zones_cfg, fluids, fluid_x, walls, core, s.table, s.components, file, s.budget)
+    s.problems += p
+    fluid_zone = _zone_particles(s, fluids, fluid_x, zones)
+    if fluid_zone is None:
+        return None, s.problems
+
+    # ---- initial fields -------------------------------------------------------------
+    fluid_v, fluid_rho, fluid_e = _initial_fields(s, fluids, fluid_x)
+
+    if s.problems or any(s.components.get(slot) is None for slot in ("kernel", "density", "eos")):
+        return None, s.problems
+    if not s.decided:  # one liquid, no scheme named: its class from the particles (recipes.py)
+        _liquid_class_defaults(s, fluids, fluid_x, fluid_zone, walls)
+        if s.problems:
+            return None, s.problems
+    return SPHConfig(s.table, s.components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone,
+                     s.flow_class, dict(s.chosen), s.extra), s.problems
+
+
+def _sph_table(s: _Validation, sub: dict):
+    """``[sph]``: its table and components (the installed plugins' pair-term slots too), with the scheme
+    defaults of its flow class filled in where the tables alone tell them."""
+    if "sph" not in sub:
+        s.problems.append(Problem(s.file, "sph", MISSING,
+                                  'required table: [sph] with kernel = {name = "cubic_spline"}, eos = {name = "tait", c0 = ...}'))
+        return
+    raw_sph, s.chosen, s.flow_class, s.decided = _raw_defaults(sub, s.registry)
+    extra_raw = {}
+    if isinstance(raw_sph, dict):  # slots of installed plugins' pair terms (quanta_sph.terms.TermComponent)
+        roles = term_roles(s.registry, known=SLOTS)
+        extra_raw = {k: v for k, v in raw_sph.items() if k in roles}
+        raw_sph = {k: v for k, v in raw_sph.items() if k not in roles}
+    s.table, p = validate_model(raw_sph, SPHTable, "sph", s.file)
+    s.problems += p
+    if s.table is None:
+        return
+    s.components, p = validate_slots(s.table, SLOTS, "sph", s.registry, s.file)
+    s.problems += p
+    for role, raw in extra_raw.items():
+        comp, p = validate_slot(raw, role, f"sph.{role}", s.registry, s.file)
+        s.problems += p
+        if comp is not None:
+            s.components[role] = comp
+            s.extra.append(comp)
+    lim = s.table.limits
+    if not lim.min_density_ratio < lim.max_density_ratio:
+        s.problems.append(Problem(s.file, "sph.limits.min_density_ratio", lim.min_density_ratio,
+                                  f"must be below sph.limits.max_density_ratio = {lim.max_density_ratio:g}"))
+
+
+def _fluid_tables(s: _Validation, sub: dict):
+    """The ``[[fluid]]`` tables: ``(fluids, every one valid)``."""
     fluids: list[FluidConfig] = []
-    raw_fluids, p = list_of_tables(sub.get("fluid", []), "fluid", file)
-    problems += p
+    raw_fluids, p = list_of_tables(sub.get("fluid", []), "fluid", s.file)
+    s.problems += p
     if not raw_fluids and not p:
-        problems.append(Problem(file, "fluid", MISSING, "at least one [[fluid]] table is required with [sph]"))
+        s.problems.append(Problem(s.file, "fluid", MISSING, "at least one [[fluid]] table is required with [sph]"))
     fluid_ok = True
     for i, raw in enumerate(raw_fluids):
-        f, p = validate_model(raw, FluidConfig, f"fluid[{i}]", file)
-        problems += p
+        f, p = validate_model(raw, FluidConfig, f"fluid[{i}]", s.file)
+        s.problems += p
         if f is None:
             fluid_ok = False
         else:
             fluids.append(f)
+    return fluids, fluid_ok
 
-    walls_cfg, p = _model_tables(sub, "wall", WallConfig, "wall", registry, file)
-    problems += p
-    zones_cfg, p = _model_tables(sub, "open_boundary", OpenBoundaryConfig, "open_boundary", registry, file)
-    problems += p
 
-    # ---- cross checks -------------------------------------------------------------
+def _cross_checks(s: _Validation, fluids, walls_cfg, zones_cfg):
+    """What no table tells alone: unique names; the components that a viscous fluid, the EOS, artificial heat,
+    density diffusion and the wall and zone models need; one spacing for all fluids; the fluids walls and zones name."""
     names = [f.name for f in fluids] + [w.name for _, w, _ in walls_cfg] + [z.name for _, z, _ in zones_cfg]
     for n in sorted({n for n in names if names.count(n) > 1}):
-        problems.append(Problem(file, "fluid/wall/open_boundary name", n, "particle set and zone names must be unique"))
-    visc = components.get("viscosity")
-    if table is not None and (visc is None or not getattr(visc, "uses_nu", True)):
+        s.problems.append(Problem(s.file, "fluid/wall/open_boundary name", n, "particle set and zone names must be unique"))
+    visc = s.components.get("viscosity")
+    if s.table is not None and (visc is None or not getattr(visc, "uses_nu", True)):
         for i, f in enumerate(fluids):
             if f.nu > 0 and visc is None:
-                problems.append(Problem(file, f"fluid[{i}].nu", f.nu,
-                                        'a viscous fluid needs a viscosity model: add [sph] viscosity = {name = "laminar"} (or set nu = 0)'))
+                s.problems.append(Problem(s.file, f"fluid[{i}].nu", f.nu,
+                                          'a viscous fluid needs a viscosity model: add [sph] viscosity = {name = "laminar"} (or set nu = 0)'))
             elif f.nu > 0:
-                problems.append(Problem(file, f"fluid[{i}].nu", f.nu,
-                                        f"[sph] viscosity {visc.name!r} does not use the fluid's nu (it would be ignored); "
-                                        'use {name = "laminar"} for a physical viscosity, or set nu = 0'))
-    eos = components.get("eos")
-    if table is not None and eos is not None and eos.needs_energy and components.get("energy") is None:
-        problems.append(Problem(file, "sph.eos.name", eos.name,
-                                f"EOS {eos.name!r} depends on the internal energy: add [sph] energy = {{name = \"energy_equation\"}}"))
-    if table is not None and components.get("heat") is not None and components.get("energy") is None:
-        problems.append(Problem(file, "sph.heat.name", components["heat"].name,
-                                "artificial heat acts on the internal energy: add [sph] energy = {name = \"energy_equation\"}"))
-    dens, diff = components.get("density"), components.get("density_diffusion")
-    if table is not None and diff is not None and dens is not None and getattr(dens, "kind", "rate") != "rate":
-        problems.append(Problem(file, "sph.density_diffusion.name", diff.name,
-                                f"density diffusion adds to a density rate; density {dens.name!r} is a summation: use "
-                                '{name = "continuity"} or {name = "multiphase_continuity"}, or drop density_diffusion'))
+                s.problems.append(Problem(s.file, f"fluid[{i}].nu", f.nu,
+                                          f"[sph] viscosity {visc.name!r} does not use the fluid's nu (it would be ignored); "
+                                          'use {name = "laminar"} for a physical viscosity, or set nu = 0'))
+    eos = s.components.get("eos")
+    if s.table is not None and eos is not None and eos.needs_energy and s.components.get("energy") is None:
+        s.problems.append(Problem(s.file, "sph.eos.name", eos.name,
+                                  f"EOS {eos.name!r} depends on the internal energy: add [sph] energy = {{name = \"energy_equation\"}}"))
+    if s.table is not None and s.components.get("heat") is not None and s.components.get("energy") is None:
+        s.problems.append(Problem(s.file, "sph.heat.name", s.components["heat"].name,
+                                  "artificial heat acts on the internal energy: add [sph] energy = {name = \"energy_equation\"}"))
+    dens, diff = s.components.get("density"), s.components.get("density_diffusion")
+    if s.table is not None and diff is not None and dens is not None and getattr(dens, "kind", "rate") != "rate":
+        s.problems.append(Problem(s.file, "sph.density_diffusion.name", diff.name,
+                                  f"density diffusion adds to a density rate; density {dens.name!r} is a summation: use "
+                                  '{name = "continuity"} or {name = "multiphase_continuity"}, or drop density_diffusion'))
     spacings = sorted({f.fill.spacing for f in fluids})
     if len(spacings) > 1:
-        problems.append(Problem(file, "fluid[*].fill.spacing", spacings,
-                                "all fluids must share one spacing (one smoothing length per scene, for now)"))
+        s.problems.append(Problem(s.file, "fluid[*].fill.spacing", spacings,
+                                  "all fluids must share one spacing (one smoothing length per scene, for now)"))
     for key, what, tables in (("wall", "wall model ", walls_cfg), ("open_boundary", "", zones_cfg)):
         for i, t, model in tables:
             if t.fluid is not None and t.fluid not in [f.name for f in fluids]:
-                problems.append(Problem(file, f"{key}[{i}].fluid", t.fluid,
-                                        f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
+                s.problems.append(Problem(s.file, f"{key}[{i}].fluid", t.fluid,
+                                          f"no such fluid; fluids: {', '.join(f.name for f in fluids) or '(none)'}"))
             if model is None:
                 continue
             for req, why in model.requires.items():
                 table_name, slot = req.split(".")
-                if table is not None and components.get(slot) is None:
-                    problems.append(Problem(file, f"{key}[{i}].model.name", model.name,
-                                            f"{what}{model.name!r} needs [{table_name}] {slot} to be set: {why}"))
-    if core is None or table is None or not fluid_ok or not fluids:
-        return None, problems
+                if s.table is not None and s.components.get(slot) is None:
+                    s.problems.append(Problem(s.file, f"{key}[{i}].model.name", model.name,
+                                              f"{what}{model.name!r} needs [{table_name}] {slot} to be set: {why}"))
 
-    # ---- geometry -----------------------------------------------------------------
-    (bx0, bx1), (by0, by1) = core.domain.box
-    box = core.domain.box
-    per = ("x" in core.domain.periodic, "y" in core.domain.periodic)
-    dx = fluids[0].fill.spacing
-    tol = 1e-9 * max(bx1 - bx0, by1 - by0)
+
+def _fill_points(s: _Validation, fluids):
+    """Each fluid's lattice points (None for a fill refused for its size), its region checked against the box."""
+    (bx0, bx1), (by0, by1) = s.box
+    box, tol = s.box, s.tol
     fluid_x = []
-    budget = Budget()  # fills, walls and zones together
     for i, f in enumerate(fluids):
         fill = f.fill
         area = ((fill.rectangle[0][1] - fill.rectangle[0][0]) * (fill.rectangle[1][1] - fill.rectangle[1][0])
                 if fill.rectangle is not None else math.pi * fill.circle.radius ** 2)
         n = area / fill.spacing / fill.spacing
-        big = refusal(n, "a spacing", fill.spacing) or budget.add(f"fluid[{i}]", n)
+        big = refusal(n, "a spacing", fill.spacing) or s.budget.add(f"fluid[{i}]", n)
         if big:
-            problems.append(Problem(file, f"fluid[{i}].fill.spacing", fill.spacing, big))
+            s.problems.append(Problem(s.file, f"fluid[{i}].fill.spacing", fill.spacing, big))
             fluid_x.append(None)
             continue
         if fill.rectangle is not None:
             (x0, x1), (y0, y1) = fill.rectangle
             if not (_inside(x0, x1, bx0, bx1, tol) and _inside(y0, y1, by0, by1, tol)):
-                problems.append(Problem(file, f"fluid[{i}].fill.rectangle", [list(r) for r in fill.rectangle],
-                                        f"the region must lie inside [domain].box = {[list(b) for b in box]}"))
+                s.problems.append(Problem(s.file, f"fluid[{i}].fill.rectangle", [list(r) for r in fill.rectangle],
+                                          f"the region must lie inside [domain].box = {[list(b) for b in box]}"))
             pts = fill_rectangle(fill.rectangle, fill.spacing)
         else:
             c, r = fill.circle.centre, fill.circle.radius
             if not (_inside(c[0] - r, c[0] + r, bx0, bx1, tol) and _inside(c[1] - r, c[1] + r, by0, by1, tol)):
-                problems.append(Problem(file, f"fluid[{i}].fill.circle", {"centre": list(c), "radius": r},
-                                        f"the circle must lie inside [domain].box = {[list(b) for b in box]}"))
+                s.problems.append(Problem(s.file, f"fluid[{i}].fill.circle", {"centre": list(c), "radius": r},
+                                          f"the circle must lie inside [domain].box = {[list(b) for b in box]}"))
             pts = fill_circle(c, r, fill.spacing, origin=(bx0, by0))
         for (ex0, ex1), (ey0, ey1) in fill.exclude:
             pts = pts[~((pts[:, 0] > ex0) & (pts[:, 0] < ex1) & (pts[:, 1] > ey0) & (pts[:, 1] < ey1))]
@@ -366,33 +435,47 @@ def validate_sph(sub: dict, core, registry, file: str):
             try:
                 pts = pts[evaluate(fill.where, pts[:, 0], pts[:, 1]) > 0]
             except ExpressionError as exc:
-                problems.append(Problem(file, f"fluid[{i}].fill.where", fill.where, str(exc)))
+                s.problems.append(Problem(s.file, f"fluid[{i}].fill.where", fill.where, str(exc)))
         if len(pts) == 0:
-            problems.append(Problem(file, f"fluid[{i}].fill", fill.model_dump(), "the region holds no lattice point at this spacing"))
+            s.problems.append(Problem(s.file, f"fluid[{i}].fill", fill.model_dump(), "the region holds no lattice point at this spacing"))
         fluid_x.append(pts)
-    if any(pts is None for pts in fluid_x):  # nothing more to check on particles there is no room for
-        return None, problems
-    if components.get("kernel") is not None:
-        big = grid_too_large(box, components["kernel"].support * table.h_over_dx * dx)
+    return fluid_x
+
+
+def _grid_refused(s: _Validation) -> bool:
+    """The neighbour grid of the box would not fit in memory (a problem says so)."""
+    if s.components.get("kernel") is not None:
+        big = grid_too_large(s.box, s.components["kernel"].support * s.table.h_over_dx * s.dx)
         if big:
-            problems.append(Problem(file, "domain.box", [list(b) for b in box], big))
-            return None, problems
-    for axis, (lo, hi) in enumerate(box):
-        if per[axis]:
+            s.problems.append(Problem(s.file, "domain.box", [list(b) for b in s.box], big))
+            return True
+    return False
+
+
+def _periodic_checks(s: _Validation, walls_cfg):
+    """Along a periodic axis: a whole number of spacings, and room for twice the kernel support."""
+    dx = s.dx
+    for axis, (lo, hi) in enumerate(s.box):
+        if s.per[axis]:
             for sp, where in [(dx, "fluid[0].fill.spacing")] + [
                     (w.spacing, f"wall[{i}].spacing") for i, w, _ in walls_cfg if w.spacing is not None]:
                 k = (hi - lo) / sp
                 if not _whole(k):
-                    problems.append(Problem(file, where, sp,
-                                            f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be a whole number "
-                                            f"of spacings (it is {k:.4f}); adjust [domain].box or the spacing"))
-            kernel = components.get("kernel")
-            rc = kernel.support * table.h_over_dx * dx if kernel is not None else 0.0
+                    s.problems.append(Problem(s.file, where, sp,
+                                              f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be a whole number "
+                                              f"of spacings (it is {k:.4f}); adjust [domain].box or the spacing"))
+            kernel = s.components.get("kernel")
+            rc = kernel.support * s.table.h_over_dx * dx if kernel is not None else 0.0
             if hi - lo < 2 * rc:
-                problems.append(Problem(file, "domain.box", [list(b) for b in box],
-                                        f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be at least twice "
-                                        f"the kernel support radius ({2 * rc:g} m)"))
+                s.problems.append(Problem(s.file, "domain.box", [list(b) for b in s.box],
+                                          f"the periodic length {hi - lo:g} m along {'xy'[axis]} must be at least twice "
+                                          f"the kernel support radius ({2 * rc:g} m)"))
 
+
+def _wall_sets(s: _Validation, walls_cfg, fluids) -> list[WallSet]:
+    """The walls' particle layers (none for a wall refused for its size), checked against the box."""
+    (bx0, bx1), (by0, by1) = s.box
+    box, per, dx, tol = s.box, s.per, s.dx, s.tol
     walls: list[WallSet] = []
     for i, w, model in walls_cfg:
         sp = w.spacing or dx
@@ -402,9 +485,9 @@ def validate_sph(sub: dict, core, registry, file: str):
             (ix0, ix1), (iy0, iy1) = w.box.inner
             n = w.layers * (2 * (ix1 - ix0 + iy1 - iy0) / sp + 4 * w.layers)
         big = (refusal(n, "a wall spacing", sp, exponent=1.0, alternative=", or a smaller [domain].box along the wall,")
-               or budget.add(f"wall[{i}]", n))
+               or s.budget.add(f"wall[{i}]", n))
         if big:
-            problems.append(Problem(file, f"wall[{i}]", w.name, big))
+            s.problems.append(Problem(s.file, f"wall[{i}]", w.name, big))
             continue
         if w.plane is not None:
             xw, nw, dw = plane_layers(w.plane.point, w.plane.normal, w.layers, sp, box)
@@ -417,41 +500,46 @@ def validate_sph(sub: dict, core, registry, file: str):
         if out.any():
             lo = xw.min(axis=0)
             hi = xw.max(axis=0)
-            problems.append(Problem(file, f"wall[{i}]", w.name,
-                                    f"{int(out.sum())} wall particles lie outside [domain].box on a non-periodic axis "
-                                    f"(the wall spans x {lo[0]:g}..{hi[0]:g}, y {lo[1]:g}..{hi[1]:g} m); enlarge the box"))
+            s.problems.append(Problem(s.file, f"wall[{i}]", w.name,
+                                      f"{int(out.sum())} wall particles lie outside [domain].box on a non-periodic axis "
+                                      f"(the wall spans x {lo[0]:g}..{hi[0]:g}, y {lo[1]:g}..{hi[1]:g} m); enlarge the box"))
         fi = [f.name for f in fluids].index(w.fluid) if w.fluid in [f.name for f in fluids] else 0
         walls.append(WallSet(w, model, xw, nw, dw, fi))
-    if len(walls) < len(walls_cfg):  # one had no room in memory: nothing more to check on walls not made
-        return None, problems
+    return walls
 
-    if walls:
-        from scipy.spatial import cKDTree
 
-        for i, f in enumerate(fluids):
-            if len(fluid_x[i]) == 0:
-                continue
-            tree = cKDTree(fluid_x[i])
-            for (j, w, _), ws in zip(walls_cfg, walls):
-                d, _ = tree.query(ws.x, k=1)
-                close = d < 0.5 * min(dx, w.spacing or dx)
-                if close.any():
-                    problems.append(Problem(file, f"wall[{j}]", w.name,
-                                            f"{int(close.sum())} wall particles overlap fluid {f.name!r} (closer than half a "
-                                            "spacing); the fluid region must end where the wall surface begins"))
-        for a in range(len(walls)):  # wall particles on top of another set's: the wall's mass counted twice there
-            tree = cKDTree(walls[a].x)
-            for b in range(a + 1, len(walls)):
-                (jb, wb, _), (ja, wa, _) = walls_cfg[b], walls_cfg[a]
-                d, _ = tree.query(walls[b].x, k=1)
-                close = d < 0.5 * min(wa.spacing or dx, wb.spacing or dx)
-                if close.any():
-                    problems.append(Problem(file, f"wall[{jb}]", wb.name,
-                                            f"{int(close.sum())} of its {len(d)} particles lie on particles of wall "
-                                            f"{wa.name!r} (closer than half a spacing): the wall would count twice "
-                                            "there; remove one of the two or trim them where they meet"))
-    zones, p = _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file, budget)
-    problems += p
+def _wall_overlaps(s: _Validation, fluids, fluid_x, walls_cfg, walls):
+    """Wall particles on fluid particles, or on another wall's."""
+    from scipy.spatial import cKDTree
+
+    dx = s.dx
+    for i, f in enumerate(fluids):
+        if len(fluid_x[i]) == 0:
+            continue
+        tree = cKDTree(fluid_x[i])
+        for (j, w, _), ws in zip(walls_cfg, walls):
+            d, _ = tree.query(ws.x, k=1)
+            close = d < 0.5 * min(dx, w.spacing or dx)
+            if close.any():
+                s.problems.append(Problem(s.file, f"wall[{j}]", w.name,
+                                          f"{int(close.sum())} wall particles overlap fluid {f.name!r} (closer than half a "
+                                          "spacing); the fluid region must end where the wall surface begins"))
+    for a in range(len(walls)):  # wall particles on top of another set's: the wall's mass counted twice there
+        tree = cKDTree(walls[a].x)
+        for b in range(a + 1, len(walls)):
+            (jb, wb, _), (ja, wa, _) = walls_cfg[b], walls_cfg[a]
+            d, _ = tree.query(walls[b].x, k=1)
+            close = d < 0.5 * min(wa.spacing or dx, wb.spacing or dx)
+            if close.any():
+                s.problems.append(Problem(s.file, f"wall[{jb}]", wb.name,
+                                          f"{int(close.sum())} of its {len(d)} particles lie on particles of wall "
+                                          f"{wa.name!r} (closer than half a spacing): the wall would count twice "
+                                          "there; remove one of the two or trim them where they meet"))
+
+
+def _zone_particles(s: _Validation, fluids, fluid_x, zones):
+    """The zones' own lattices joined to their fluids: the particles' zone marks (``fluid_zone``), or None
+    when a fill has no particle left outside the zones (a problem says so)."""
     fluid_zone = [np.zeros(len(xs), np.int32) for xs in fluid_x]
     for zg in zones:  # the zones' own lattices join their fluid, marked with the zone
         pts = zg.lattice()
@@ -459,111 +547,127 @@ def validate_sph(sub: dict, core, registry, file: str):
         fluid_zone[zg.fluid_index] = np.concatenate([fluid_zone[zg.fluid_index], np.full(len(pts), zg.index + 1, np.int32)])
     empty = [i for i in range(len(fluids)) if len(fluid_x[i]) == 0 or not (fluid_zone[i] == 0).any()]
     for i in empty:
-        problems.append(Problem(file, f"fluid[{i}].fill", fluids[i].fill.model_dump(),
-                                f"no particle of the fill at spacing {fluids[i].fill.spacing:g} m is left outside the "
-                                "open-boundary zones: a finer spacing, or a larger region"))
+        s.problems.append(Problem(s.file, f"fluid[{i}].fill", fluids[i].fill.model_dump(),
+                                  f"no particle of the fill at spacing {fluids[i].fill.spacing:g} m is left outside the "
+                                  "open-boundary zones: a finer spacing, or a larger region"))
     if empty:
-        return None, problems
+        return None
+    return fluid_zone
 
-    # ---- initial fields -------------------------------------------------------------
 
-    eos = components.get("eos")
+def _initial_fields(s: _Validation, fluids, fluid_x):
+    """Each fluid's initial velocity, density and energy: ``(fluid_v, fluid_rho, fluid_e)`` (a fluid whose
+    state cannot be evaluated is left out, and a problem says why)."""
+    eos = s.components.get("eos")
     fluid_v, fluid_rho, fluid_e = [], [], []
     for i, (f, xs) in enumerate(zip(fluids, fluid_x)):
-        X, Y = xs[:, 0], xs[:, 1]
-        own = {"rho0": f.rho0}
-        try:
-            v = np.column_stack([evaluate(f.velocity[0], X, Y, own), evaluate(f.velocity[1], X, Y, own)])
-        except ExpressionError as exc:
-            problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity), str(exc)))
+        state = _initial_state(s, i, f, xs, eos)
+        if state is None:
             continue
-        rho = np.full(len(xs), f.rho0)
-        energy = np.zeros(len(xs))
-        key = "pressure"
-        try:
-            prm = eos.material_params(f.rho0) if eos is not None else None
-            if eos is not None and eos.needs_energy:
-                key = "density"
-                if f.density is not None:
-                    rho = evaluate(f.density, X, Y, own)
-                key = "energy"
-                if f.energy is not None:
-                    energy = evaluate(f.energy, X, Y, own)
-                elif f.pressure is not None:
-                    key = "pressure"
-                    energy = eos.energy(rho, evaluate(f.pressure, X, Y, own), prm)
-                else:
-                    energy[:] = eos.reference_energy(f.rho0)
-            else:
-                if f.density is not None and f.pressure is not None:
-                    eos_name = getattr(eos, "name", "this")
-                    problems.append(Problem(file, f"fluid[{i}].pressure", f.pressure,
-                                            f"give pressure or density, not both: with the {eos_name} EOS the "
-                                            "pressure follows from the density (both only with an EOS of density "
-                                            "and energy, e.g. ideal_gas)"))
-                    continue
-                if f.energy is not None:
-                    key = "energy"
-                    energy = evaluate(f.energy, X, Y, own)
-                if f.density is not None:
-                    key = "density"
-                    rho = evaluate(f.density, X, Y, own)
-                elif f.pressure is not None and eos is not None:
-                    key = "pressure"
-                    p0 = evaluate(f.pressure, X, Y, own)
-                    with np.errstate(all="ignore"):  # a pressure the EOS cannot reach gives nan: reported below
-                        rho = np.array([eos.density(p, 0.0, prm) for p in p0])
-                    if not np.all(np.isfinite(rho)):
-                        bad = ~np.isfinite(rho)
-                        problems.append(Problem(file, f"fluid[{i}].pressure", f.pressure,
-                                                f"the EOS gives no density for the pressure at {int(bad.sum())} "
-                                                f"particle(s) (down to {p0[bad].min():.6g} Pa): below the lowest "
-                                                "pressure it allows; with a background pressure in the EOS, the "
-                                                "initial pressure includes it"))
-                        continue
-        except ExpressionError as exc:
-            problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key), str(exc)))
-            continue
-        lim = table.limits
-        if eos is not None:
-            speed = float(np.hypot(v[:, 0], v[:, 1]).max(initial=0.0))
-            c0 = eos.c0(f.rho0)
-            if speed >= lim.max_mach * c0:
-                problems.append(Problem(file, f"fluid[{i}].velocity", list(f.velocity),
-                                        f"max |v| = {speed:g} m/s is not below [sph].limits.max_mach * c0 = "
-                                        f"{lim.max_mach * c0:g} m/s; raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
-        ratio = rho / f.rho0
-        ordered = lim.min_density_ratio < lim.max_density_ratio  # else reported on sph.limits above
-        if ordered and not (np.all(np.isfinite(ratio)) and ratio.min() > lim.min_density_ratio
-                            and ratio.max() < lim.max_density_ratio):
-            problems.append(Problem(file, f"fluid[{i}].{'density' if f.density is not None else 'pressure'}",
-                                    f.density if f.density is not None else f.pressure,
-                                    f"initial rho / rho0 spans {np.nanmin(ratio):.4g}..{np.nanmax(ratio):.4g}, outside "
-                                    f"the [sph].limits density ratios {lim.min_density_ratio:g}..{lim.max_density_ratio:g}"))
-        if eos is not None and eos.needs_energy and not np.all(energy > 0):
-            problems.append(Problem(file, f"fluid[{i}].{key}", getattr(f, key),
-                                    "the initial internal energy must be positive everywhere"))
+        v, rho, energy, key = state
+        _check_initial_state(s, i, f, eos, v, rho, energy, key)
         fluid_v.append(v)
         fluid_rho.append(rho)
         fluid_e.append(energy)
+    return fluid_v, fluid_rho, fluid_e
 
-    if problems or any(components.get(s) is None for s in ("kernel", "density", "eos")):
-        return None, problems
-    if not decided:  # one liquid, no scheme named: its class from the particles (recipes.py)
-        from .recipes import RECIPES, liquid_class
 
-        flow_class = liquid_class(fluid_x, fluid_zone, [f.fill.spacing ** 2 for f in fluids], walls, box, per,
-                                  components["kernel"], table.h_over_dx * dx)
-        chosen = RECIPES[flow_class]
-        for slot, raw in chosen.items():
-            comp, p = validate_slot(raw, slot, f"sph.{slot}", registry, file)
-            problems += p
-            components[slot] = comp
-        table = table.model_copy(update=chosen)
-        if problems:
-            return None, problems
-    return SPHConfig(table, components, fluids, fluid_x, walls, fluid_v, fluid_rho, fluid_e, zones, fluid_zone,
-                     flow_class, dict(chosen), extra), problems
+def _initial_state(s: _Validation, i: int, f: FluidConfig, xs, eos):
+    """Fluid ``i``'s initial ``(velocity, density, energy, key)`` at its particles ``xs``, ``key`` the entry of
+    its table that set the state last; None when they cannot be evaluated (a problem says why)."""
+    X, Y = xs[:, 0], xs[:, 1]
+    own = {"rho0": f.rho0}
+    try:
+        v = np.column_stack([evaluate(f.velocity[0], X, Y, own), evaluate(f.velocity[1], X, Y, own)])
+    except ExpressionError as exc:
+        s.problems.append(Problem(s.file, f"fluid[{i}].velocity", list(f.velocity), str(exc)))
+        return None
+    rho = np.full(len(xs), f.rho0)
+    energy = np.zeros(len(xs))
+    key = "pressure"
+    try:
+        prm = eos.material_params(f.rho0) if eos is not None else None
+        if eos is not None and eos.needs_energy:
+            key = "density"
+            if f.density is not None:
+                rho = evaluate(f.density, X, Y, own)
+            key = "energy"
+            if f.energy is not None:
+                energy = evaluate(f.energy, X, Y, own)
+            elif f.pressure is not None:
+                key = "pressure"
+                energy = eos.energy(rho, evaluate(f.pressure, X, Y, own), prm)
+            else:
+                energy[:] = eos.reference_energy(f.rho0)
+        else:
+            if f.density is not None and f.pressure is not None:
+                eos_name = getattr(eos, "name", "this")
+                s.problems.append(Problem(s.file, f"fluid[{i}].pressure", f.pressure,
+                                          f"give pressure or density, not both: with the {eos_name} EOS the "
+                                          "pressure follows from the density (both only with an EOS of density "
+                                          "and energy, e.g. ideal_gas)"))
+                return None
+            if f.energy is not None:
+                key = "energy"
+                energy = evaluate(f.energy, X, Y, own)
+            if f.density is not None:
+                key = "density"
+                rho = evaluate(f.density, X, Y, own)
+            elif f.pressure is not None and eos is not None:
+                key = "pressure"
+                p0 = evaluate(f.pressure, X, Y, own)
+                with np.errstate(all="ignore"):  # a pressure the EOS cannot reach gives nan: reported below
+                    rho = np.array([eos.density(p, 0.0, prm) for p in p0])
+                if not np.all(np.isfinite(rho)):
+                    bad = ~np.isfinite(rho)
+                    s.problems.append(Problem(s.file, f"fluid[{i}].pressure", f.pressure,
+                                              f"the EOS gives no density for the pressure at {int(bad.sum())} "
+                                              f"particle(s) (down to {p0[bad].min():.6g} Pa): below the lowest "
+                                              "pressure it allows; with a background pressure in the EOS, the "
+                                              "initial pressure includes it"))
+                    return None
+    except ExpressionError as exc:
+        s.problems.append(Problem(s.file, f"fluid[{i}].{key}", getattr(f, key), str(exc)))
+        return None
+    return v, rho, energy, key
+
+
+def _check_initial_state(s: _Validation, i: int, f: FluidConfig, eos, v, rho, energy, key: str):
+    """Fluid ``i``'s initial state against the ``[sph].limits`` (Mach number, density ratios) and the EOS."""
+    lim = s.table.limits
+    if eos is not None:
+        speed = float(np.hypot(v[:, 0], v[:, 1]).max(initial=0.0))
+        c0 = eos.c0(f.rho0)
+        if speed >= lim.max_mach * c0:
+            s.problems.append(Problem(s.file, f"fluid[{i}].velocity", list(f.velocity),
+                                      f"max |v| = {speed:g} m/s is not below [sph].limits.max_mach * c0 = "
+                                      f"{lim.max_mach * c0:g} m/s; raise sph.eos.c0 (weakly compressible flow needs |v| << c0)"))
+    ratio = rho / f.rho0
+    ordered = lim.min_density_ratio < lim.max_density_ratio  # else reported on sph.limits above
+    if ordered and not (np.all(np.isfinite(ratio)) and ratio.min() > lim.min_density_ratio
+                        and ratio.max() < lim.max_density_ratio):
+        s.problems.append(Problem(s.file, f"fluid[{i}].{'density' if f.density is not None else 'pressure'}",
+                                  f.density if f.density is not None else f.pressure,
+                                  f"initial rho / rho0 spans {np.nanmin(ratio):.4g}..{np.nanmax(ratio):.4g}, outside "
+                                  f"the [sph].limits density ratios {lim.min_density_ratio:g}..{lim.max_density_ratio:g}"))
+    if eos is not None and eos.needs_energy and not np.all(energy > 0):
+        s.problems.append(Problem(s.file, f"fluid[{i}].{key}", getattr(f, key),
+                                  "the initial internal energy must be positive everywhere"))
+
+
+def _liquid_class_defaults(s: _Validation, fluids, fluid_x, fluid_zone, walls):
+    """One liquid, no scheme named: its flow class told from the particles, and that class's default
+    schemes validated into the components and filled into the table (recipes.py)."""
+    from .recipes import RECIPES, liquid_class
+
+    s.flow_class = liquid_class(fluid_x, fluid_zone, [f.fill.spacing ** 2 for f in fluids], walls, s.box, s.per,
+                                s.components["kernel"], s.table.h_over_dx * s.dx)
+    s.chosen = RECIPES[s.flow_class]
+    for slot, raw in s.chosen.items():
+        comp, p = validate_slot(raw, slot, f"sph.{slot}", s.registry, s.file)
+        s.problems += p
+        s.components[slot] = comp
+    s.table = s.table.model_copy(update=s.chosen)
 
 
 def _raw_defaults(sub, registry):
@@ -620,52 +724,13 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file, bud
     eos = components.get("eos")
     for i, z, model in zones_cfg:
         key = f"open_boundary[{i}]"
-        axis = 0 if z.side in ("left", "right") else 1
-        ta = 1 - axis
-        if per[axis]:
-            problems.append(Problem(file, f"{key}.side", z.side,
-                                    f"[domain] is periodic along {'xy'[axis]}: an open boundary needs a non-periodic side "
-                                    f"(drop {'xy'[axis]!r} from [domain].periodic, or use the {'bottom/top' if axis == 0 else 'left/right'} sides)"))
+        extent = _zone_extent(key, z, fluids, names, box, per, dx, rc, tol, budget, file, problems)
+        if extent is None:
             continue
+        axis, length, span, fi = extent
         lo, hi = box[axis]
         inward = 1.0 if z.side in ("left", "bottom") else -1.0
         edge = lo if inward > 0 else hi
-        minimum = math.ceil(rc / dx - 1e-9) * dx
-        length = z.length if z.length is not None else minimum
-        k = length / dx
-        if not _whole(k):
-            problems.append(Problem(file, f"{key}.length", z.length,
-                                    f"must be a whole number of spacings dx = {dx:g} m (it is {k:.4f}); e.g. {minimum:g}"))
-            continue
-        if length < rc - tol:
-            problems.append(Problem(file, f"{key}.length", z.length,
-                                    f"thinner than the kernel support radius {rc:g} m (support x h_over_dx x dx): a "
-                                    f"fluid particle at the interface would see past the zone; at least {minimum:g} m"))
-            continue
-        fi = names.index(z.fluid) if z.fluid in names else 0
-        if z.span is not None:
-            span = tuple(z.span)
-        elif per[ta]:
-            span = tuple(box[ta])
-        else:
-            fill = fluids[fi].fill
-            span = tuple(fill.rectangle[ta]) if fill.rectangle is not None else (
-                fill.circle.centre[ta] - fill.circle.radius, fill.circle.centre[ta] + fill.circle.radius)
-        if not (span[0] < span[1]) or span[0] < box[ta][0] - tol or span[1] > box[ta][1] + tol:
-            problems.append(Problem(file, f"{key}.span", list(span),
-                                    f"must be an increasing pair inside [domain].box along {'xy'[ta]} {list(box[ta])}"))
-            continue
-        kk = (span[1] - span[0]) / dx
-        if not _whole(kk) or (per[ta] and tuple(span) != tuple(box[ta])):
-            problems.append(Problem(file, f"{key}.span", list(span),
-                                    f"must be a whole number of spacings dx = {dx:g} m (it is {kk:.4f})"
-                                    + (", and the whole box side along a periodic axis" if per[ta] else "")))
-            continue
-        big = (refusal((length / dx) * kk, "a spacing", dx, alternative=", or a shorter span (or box side),")
-               or budget.add(key, (length / dx) * kk))
-        if big:
-            problems.append(Problem(file, f"{key}.span", list(span), big))
-            continue
         normal = np.zeros(2)
         normal[axis] = inward
         geo = ZoneGeometry(z.name, len(out), model, fi, axis, normal, edge, length, span, dx)
@@ -705,6 +770,55 @@ def _zones(zones_cfg, fluids, fluid_x, walls, core, table, components, file, bud
                                         f"({int(hit.sum())} wall particles inside): give a span that ends at the wall surfaces"))
         out.append(geo)
     return out, problems
+
+
+def _zone_extent(key, z, fluids, names, box, per, dx, rc, tol, budget, file, problems):
+    """Where zone ``z`` lies: ``(axis, length, span, fluid index)``, checked against the periodic axes, the
+    spacing, the kernel support, the box and the memory budget; None when it cannot be placed (a problem says why)."""
+    axis = 0 if z.side in ("left", "right") else 1
+    ta = 1 - axis
+    if per[axis]:
+        problems.append(Problem(file, f"{key}.side", z.side,
+                                f"[domain] is periodic along {'xy'[axis]}: an open boundary needs a non-periodic side "
+                                f"(drop {'xy'[axis]!r} from [domain].periodic, or use the {'bottom/top' if axis == 0 else 'left/right'} sides)"))
+        return None
+    minimum = math.ceil(rc / dx - 1e-9) * dx
+    length = z.length if z.length is not None else minimum
+    k = length / dx
+    if not _whole(k):
+        problems.append(Problem(file, f"{key}.length", z.length,
+                                f"must be a whole number of spacings dx = {dx:g} m (it is {k:.4f}); e.g. {minimum:g}"))
+        return None
+    if length < rc - tol:
+        problems.append(Problem(file, f"{key}.length", z.length,
+                                f"thinner than the kernel support radius {rc:g} m (support x h_over_dx x dx): a "
+                                f"fluid particle at the interface would see past the zone; at least {minimum:g} m"))
+        return None
+    fi = names.index(z.fluid) if z.fluid in names else 0
+    if z.span is not None:
+        span = tuple(z.span)
+    elif per[ta]:
+        span = tuple(box[ta])
+    else:
+        fill = fluids[fi].fill
+        span = tuple(fill.rectangle[ta]) if fill.rectangle is not None else (
+            fill.circle.centre[ta] - fill.circle.radius, fill.circle.centre[ta] + fill.circle.radius)
+    if not (span[0] < span[1]) or span[0] < box[ta][0] - tol or span[1] > box[ta][1] + tol:
+        problems.append(Problem(file, f"{key}.span", list(span),
+                                f"must be an increasing pair inside [domain].box along {'xy'[ta]} {list(box[ta])}"))
+        return None
+    kk = (span[1] - span[0]) / dx
+    if not _whole(kk) or (per[ta] and tuple(span) != tuple(box[ta])):
+        problems.append(Problem(file, f"{key}.span", list(span),
+                                f"must be a whole number of spacings dx = {dx:g} m (it is {kk:.4f})"
+                                + (", and the whole box side along a periodic axis" if per[ta] else "")))
+        return None
+    big = (refusal((length / dx) * kk, "a spacing", dx, alternative=", or a shorter span (or box side),")
+           or budget.add(key, (length / dx) * kk))
+    if big:
+        problems.append(Problem(file, f"{key}.span", list(span), big))
+        return None
+    return axis, length, span, fi
 
 
 def _whole(k: float) -> bool:
