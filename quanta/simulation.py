@@ -364,144 +364,23 @@ class Simulation:
             resume: a checkpoint (:func:`quanta.checkpoint.read`) of this scene's run into ``output``:
                 the run goes on from it, into the same file.
         """
-        from . import checkpoint as ckpt
-        from .io import RunWriter
-
         from .compile import Background
-        from .threads import Governor
 
-        run_cfg = self.scene.core.run
-        governor = Governor(run_cfg.threads, adapt=run_cfg.adapt_threads)
-        self.thread_changes = governor.changes
-        progress = run_cfg.progress if progress is None else progress
-        end = run_cfg.end_time
-        trigger = self.output_trigger()
-        history = self.history_trigger() if output else AnyOf()
-        if resume is not None:
-            if not output:
-                raise ValueError("resume needs the run file the checkpoint belongs to")
-            trigger, history = resume["triggers"]
-        observers = list(observers)
-        if history.triggers:
-            observers.append((history, lambda sim: writer.write_history(sim.time, sim.step, sim.history())))
-        clock = AnyOf(trigger, *[t for t, _ in observers])
-        writer = None
-        if output:
-            writer = RunWriter(output, self.layout(), self.provenance(), topologies=self.topologies(),
-                               history=list(self.history()) if history.triggers else (), units=self.units(),
-                               resume=resume["writer"] if resume is not None else None)
-        ckpt_file = ckpt.checkpoint_path(output) if output else None
-        physics = ckpt.physics_hash(self.scene)
-        ckpt_state = {"next_time": resume["next_time"] if resume else 0.0, "wall": _time.perf_counter(),
-                      "step": resume["sim"]["step"] if resume else 0}
-
-        def checkpoint(force=False):
-            if writer is None:
-                return
-            now = _time.perf_counter()
-            every = run_cfg.checkpoint_every_steps
-            due = force or (every and self.step // every > ckpt_state["step"] // every) \
-                or (run_cfg.checkpoint_every and self.time >= ckpt_state["next_time"]) \
-                or (run_cfg.checkpoint_wall and now - ckpt_state["wall"] >= run_cfg.checkpoint_wall)
-            if not due:
-                return
-            if run_cfg.checkpoint_every:
-                ckpt_state["next_time"] = (math.floor(self.time / run_cfg.checkpoint_every * (1 + 1e-12)) + 1) \
-                    * run_cfg.checkpoint_every
-            ckpt.write(ckpt_file, {"physics_hash": physics, "overrides": list(getattr(self, "resume_overrides", [])),
-                                   "sim": self.snapshot(), "triggers": (trigger, history),
-                                   "writer": writer.counts(), "next_time": ckpt_state["next_time"]})
-            ckpt_state["wall"], ckpt_state["step"] = _time.perf_counter(), self.step
-
-        log_path = Path(str(output) + ".log") if output else None
-        log = open(log_path, "w" if resume is None else "a", encoding="utf-8") if output else None
-        bar = _Progress(end, enabled=progress, log=log, start=resume["sim"]["time"] if resume else 0.0)
-
-        def event(message):
-            if writer:
-                writer.event(message)
-            bar.log(message)
-
-        if writer:
-            for note in (self.notes if resume is None else ()):
-                event(f"set-up: {note}")
-        wall0 = _time.perf_counter()
+        ctx = _RunContext(self, output, progress, observers, resume)
+        writer, bar = ctx.writer, ctx.bar
         status, message = "completed", ""
         refused = False
-        first = (None, 0)
         old_handler = self._install_sigint()
-        background = Background([lp for ph in self.phases for lp in ph.compiled_loops()])
+        ctx.background = Background([lp for ph in self.phases for lp in ph.compiled_loops()])
         try:
-            t_prep = _time.perf_counter()
-            bar.note("preparing the compiled loops (the first run of a set of components compiles them, up to a "
-                     "minute or two; later runs load them from the cache)")
-            for ph in self.phases:
-                ph.prime()
-            if governor.most > 1:  # one thread: the serial loops are the loops
-                note = background.start()
-                if note:
-                    bar.note(note)
-            if resume is None:
-                self.check_step()
-                self._save_good()
-                if writer:
-                    writer.write_frame(self.time, self.step, self.frame())
-                for t in [trigger] + [t for t, _ in observers]:
-                    t.due(self.step, self.time)  # the frame and callbacks at the start count as their first firing
-                for _, callback in observers:
-                    callback(self)
-                if run_cfg.checkpoint_every:
-                    ckpt_state["next_time"] = run_cfg.checkpoint_every
-                checkpoint(force=True)  # a run killed before its next one can still be resumed
-            else:
-                self.restore(resume["sim"])
-                self._save_good()
-                event(f"resumed at step {self.step}, t = {self.time:.6g} s (from {ckpt_file.name})")
-            while self.time < end * (1 - 1e-12) and not self._stop:
+            self._run_start(ctx, resume)
+            while self.time < ctx.end * (1 - 1e-12) and not self._stop:
                 if max_steps is not None and self.step >= max_steps:
                     break
-                target = min(end, clock.next_time(self.time))
-                dt = self._advance(target, clock, max_steps)
-                note = background.poll()
-                if note:  # the log's, not the run file's: the results are the same bits either way
-                    bar.note(f"{note} (step {self.step}, t = {self.time:.6g} s)")
-                    if t_prep is None:  # a run's throughput counts from its parallel loops on
-                        first = (_time.perf_counter() - wall0, self.step)
-                if governor.check():
-                    _, n, others = governor.changes[-1]
-                    bar.log(f"threads: {n} of {governor.most} (other processes used {others:.1f} of "
-                            f"{governor.ncpu} CPUs over the last {governor.every:g} s)")
-                for ph in self.phases:
-                    for note in ph.check(self.step, self.time) or ():
-                        event(note)
-                if self.step - self._good_at >= SNAPSHOT_EVERY or (self._batch and self.step > self._good_at):
-                    self._save_good()
-                done = [m for m in (ph.finished() for ph in self.phases) if m]
-                if done:
-                    message = "; ".join(done) + f" (step {self.step}, t = {self.time:.6g} s)"
+                message = self._run_step(ctx, max_steps)
+                if message:
                     break
-                if writer and trigger.due(self.step, self.time) and self.time < end * (1 - 1e-12):
-                    writer.write_frame(self.time, self.step, self.frame())
-                for obs_trigger, callback in observers:
-                    if obs_trigger.due(self.step, self.time):
-                        callback(self)
-                checkpoint()
-                if t_prep is not None:  # the first step compiles what priming did not
-                    bar.note(f"compiled loops ready in {_time.perf_counter() - t_prep:.1f} s")
-                    t_prep = None
-                    first = (_time.perf_counter() - wall0, self.step)
-                bar.update(self.time, self.step, dt)
-            if self._stop:
-                by = f" by {signal.Signals(self._signal).name}" if self._signal is not None else ""
-                status, message = "interrupted", f"interrupted at step {self.step}, t = {self.time:.6g} s{by}"
-            if writer:
-                if history.triggers and not history.due(self.step, self.time):
-                    writer.write_history(self.time, self.step, self.history())  # the final state
-                writer.write_frame(self.time, self.step, self.frame(), kind=2 if self._stop else 0)
-                event(message or f"completed: {self.step} steps, t = {self.time:.6g} s")
-                checkpoint(force=True)
-            if message and status == "completed":
-                bar.note(message)
+            status, message = self._run_end(ctx, message)
         except SceneError:  # refused at the start (check_step): nothing was run, so no output is left behind
             refused = True
             raise
@@ -512,24 +391,110 @@ class Simulation:
                     ph.restore(snap)
                 good_step, good_time = self._good_stamp
                 writer.write_frame(good_time, good_step, self.frame(), kind=1)
-                event(f"blew up: {message}; last good state (step {good_step}, t = {good_time:.6g} s) "
-                             "is the last frame")
+                ctx.event(f"blew up: {message}; last good state (step {good_step}, t = {good_time:.6g} s) "
+                          "is the last frame")
             raise
         finally:
-            background.stop()
+            ctx.background.stop()
             self._restore_sigint(old_handler)
             bar.close(self.time, self.step)
             if writer:
                 writer.close()
-            if log is not None:
-                log.close()
+            if ctx.log_file is not None:
+                ctx.log_file.close()
             if refused and output:
-                for p in (Path(output), log_path, ckpt_file, Path(output).with_suffix(".xdmf")):
+                for p in (Path(output), ctx.log_path, ctx.ckpt_file, Path(output).with_suffix(".xdmf")):
                     if p.exists():
                         p.unlink()
-        return RunResult(status, self.step, self.time, _time.perf_counter() - wall0,
+        return RunResult(status, self.step, self.time, _time.perf_counter() - ctx.wall0,
                          writer.nframes if writer else 0, str(output) if output else None, message,
-                         self._signal if status == "interrupted" else None, *first)
+                         self._signal if status == "interrupted" else None, *ctx.first)
+
+    def _run_start(self, ctx: _RunContext, resume: dict | None) -> None:
+        """Before the first step of :meth:`run`: the compiled loops primed (the parallel ones started in the
+        background), then the frame, the triggers' first firing and a checkpoint at the start, or, resuming,
+        the checkpoint's state put back."""
+        bar, writer = ctx.bar, ctx.writer
+        ctx.t_prep = _time.perf_counter()
+        bar.note("preparing the compiled loops (the first run of a set of components compiles them, up to a "
+                 "minute or two; later runs load them from the cache)")
+        for ph in self.phases:
+            ph.prime()
+        if ctx.governor.most > 1:  # one thread: the serial loops are the loops
+            note = ctx.background.start()
+            if note:
+                bar.note(note)
+        if resume is None:
+            self.check_step()
+            self._save_good()
+            if writer:
+                writer.write_frame(self.time, self.step, self.frame())
+            for t in [ctx.trigger] + [t for t, _ in ctx.observers]:
+                t.due(self.step, self.time)  # the frame and callbacks at the start count as their first firing
+            for _, callback in ctx.observers:
+                callback(self)
+            if ctx.run_cfg.checkpoint_every:
+                ctx.ckpt_state["next_time"] = ctx.run_cfg.checkpoint_every
+            ctx.checkpoint(force=True)  # a run killed before its next one can still be resumed
+        else:
+            self.restore(resume["sim"])
+            self._save_good()
+            ctx.event(f"resumed at step {self.step}, t = {self.time:.6g} s (from {ctx.ckpt_file.name})")
+
+    def _run_step(self, ctx: _RunContext, max_steps) -> str:
+        """One pass of :meth:`run`'s loop: a step (or a batch) towards the next output time, then the checks,
+        the snapshot of the last good state, the frame, the observers, the checkpoint and the progress bar.
+        Returns the phases' message where one is finished (the loop ends there), else ""."""
+        bar, writer, governor, end = ctx.bar, ctx.writer, ctx.governor, ctx.end
+        target = min(end, ctx.clock.next_time(self.time))
+        dt = self._advance(target, ctx.clock, max_steps)
+        note = ctx.background.poll()
+        if note:  # the log's, not the run file's: the results are the same bits either way
+            bar.note(f"{note} (step {self.step}, t = {self.time:.6g} s)")
+            if ctx.t_prep is None:  # a run's throughput counts from its parallel loops on
+                ctx.first = (_time.perf_counter() - ctx.wall0, self.step)
+        if governor.check():
+            _, n, others = governor.changes[-1]
+            bar.log(f"threads: {n} of {governor.most} (other processes used {others:.1f} of "
+                    f"{governor.ncpu} CPUs over the last {governor.every:g} s)")
+        for ph in self.phases:
+            for note in ph.check(self.step, self.time) or ():
+                ctx.event(note)
+        if self.step - self._good_at >= SNAPSHOT_EVERY or (self._batch and self.step > self._good_at):
+            self._save_good()
+        done = [m for m in (ph.finished() for ph in self.phases) if m]
+        if done:
+            return "; ".join(done) + f" (step {self.step}, t = {self.time:.6g} s)"
+        if writer and ctx.trigger.due(self.step, self.time) and self.time < end * (1 - 1e-12):
+            writer.write_frame(self.time, self.step, self.frame())
+        for obs_trigger, callback in ctx.observers:
+            if obs_trigger.due(self.step, self.time):
+                callback(self)
+        ctx.checkpoint()
+        if ctx.t_prep is not None:  # the first step compiles what priming did not
+            bar.note(f"compiled loops ready in {_time.perf_counter() - ctx.t_prep:.1f} s")
+            ctx.t_prep = None
+            ctx.first = (_time.perf_counter() - ctx.wall0, self.step)
+        bar.update(self.time, self.step, dt)
+        return ""
+
+    def _run_end(self, ctx: _RunContext, message: str) -> tuple[str, str]:
+        """After :meth:`run`'s loop: the status and message, and in the run file the final history row, the final
+        frame (kind 2 where a signal stopped the run), the closing event and a last checkpoint."""
+        status = "completed"
+        if self._stop:
+            by = f" by {signal.Signals(self._signal).name}" if self._signal is not None else ""
+            status, message = "interrupted", f"interrupted at step {self.step}, t = {self.time:.6g} s{by}"
+        writer = ctx.writer
+        if writer:
+            if ctx.history.triggers and not ctx.history.due(self.step, self.time):
+                writer.write_history(self.time, self.step, self.history())  # the final state
+            writer.write_frame(self.time, self.step, self.frame(), kind=2 if self._stop else 0)
+            ctx.event(message or f"completed: {self.step} steps, t = {self.time:.6g} s")
+            ctx.checkpoint(force=True)
+        if message and status == "completed":
+            ctx.bar.note(message)
+        return status, message
 
     def _advance(self, target: float, clock, max_steps) -> float:
         """One step of the loop (or one batch); returns the (last) step taken."""
@@ -576,6 +541,83 @@ class Simulation:
     def _restore_sigint(self, old):
         for sig, handler in (old or {}).items():
             signal.signal(sig, handler)
+
+
+class _RunContext:
+    """What one :meth:`Simulation.run` holds from its set-up to its end: the triggers and observers, the run
+    file's writer, the checkpoints beside it, the thread governor, the progress bar and the run log."""
+
+    def __init__(self, sim: Simulation, output, progress: bool | None, observers, resume: dict | None):
+        from . import checkpoint as ckpt
+        from .io import RunWriter
+        from .threads import Governor
+
+        self.sim = sim
+        run_cfg = self.run_cfg = sim.scene.core.run
+        governor = self.governor = Governor(run_cfg.threads, adapt=run_cfg.adapt_threads)
+        sim.thread_changes = governor.changes
+        progress = run_cfg.progress if progress is None else progress
+        end = self.end = run_cfg.end_time
+        trigger = sim.output_trigger()
+        history = sim.history_trigger() if output else AnyOf()
+        if resume is not None:
+            if not output:
+                raise ValueError("resume needs the run file the checkpoint belongs to")
+            trigger, history = resume["triggers"]
+        observers = list(observers)
+        if history.triggers:
+            observers.append((history, lambda sim: writer.write_history(sim.time, sim.step, sim.history())))
+        self.trigger, self.history, self.observers = trigger, history, observers
+        self.clock = AnyOf(trigger, *[t for t, _ in observers])
+        writer = None
+        if output:
+            writer = RunWriter(output, sim.layout(), sim.provenance(), topologies=sim.topologies(),
+                               history=list(sim.history()) if history.triggers else (), units=sim.units(),
+                               resume=resume["writer"] if resume is not None else None)
+        self.writer = writer
+        self.ckpt_file = ckpt.checkpoint_path(output) if output else None
+        self.physics = ckpt.physics_hash(sim.scene)
+        self.ckpt_state = {"next_time": resume["next_time"] if resume else 0.0, "wall": _time.perf_counter(),
+                           "step": resume["sim"]["step"] if resume else 0}
+        self.log_path = Path(str(output) + ".log") if output else None
+        self.log_file = open(self.log_path, "w" if resume is None else "a", encoding="utf-8") if output else None
+        self.bar = _Progress(end, enabled=progress, log=self.log_file, start=resume["sim"]["time"] if resume else 0.0)
+        if writer:
+            for note in (sim.notes if resume is None else ()):
+                self.event(f"set-up: {note}")
+        self.wall0 = _time.perf_counter()
+        self.first = (None, 0)  # (wall time, step) when the first step was done
+        self.t_prep = None      # wall clock when the compiled loops began to be prepared, until the first step
+        self.background = None  # the compiled loops' background (:class:`quanta.compile.Background`)
+
+    def checkpoint(self, force=False):
+        """A checkpoint beside the run file where one is due by ``[run].checkpoint_*`` (``force``: now)."""
+        from . import checkpoint as ckpt
+
+        sim, run_cfg, ckpt_state, writer = self.sim, self.run_cfg, self.ckpt_state, self.writer
+        if writer is None:
+            return
+        now = _time.perf_counter()
+        every = run_cfg.checkpoint_every_steps
+        due = force or (every and sim.step // every > ckpt_state["step"] // every) \
+            or (run_cfg.checkpoint_every and sim.time >= ckpt_state["next_time"]) \
+            or (run_cfg.checkpoint_wall and now - ckpt_state["wall"] >= run_cfg.checkpoint_wall)
+        if not due:
+            return
+        if run_cfg.checkpoint_every:
+            ckpt_state["next_time"] = (math.floor(sim.time / run_cfg.checkpoint_every * (1 + 1e-12)) + 1) \
+                * run_cfg.checkpoint_every
+        ckpt.write(self.ckpt_file, {"physics_hash": self.physics,
+                                    "overrides": list(getattr(sim, "resume_overrides", [])),
+                                    "sim": sim.snapshot(), "triggers": (self.trigger, self.history),
+                                    "writer": writer.counts(), "next_time": ckpt_state["next_time"]})
+        ckpt_state["wall"], ckpt_state["step"] = _time.perf_counter(), sim.step
+
+    def event(self, message):
+        """An event of the run: into the run file's events and the run log."""
+        if self.writer:
+            self.writer.event(message)
+        self.bar.log(message)
 
 
 class _Progress:

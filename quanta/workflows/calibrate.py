@@ -97,17 +97,32 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
     allowed = {"seeds", "tolerance", "parameter", "test", "target", "note"}
     for key in sorted(set(data) - allowed):
         problems.append(f"{key}: unknown key; accepted: {', '.join(sorted(allowed))}")
+    params = _read_parameters(_tables(data, "parameter", problems), problems)
+    tests = _read_tests(_tables(data, "test", problems), path, problems)
+    _check_parameters(params, problems)
+    if not tests:
+        problems.append("test: none given ([[test]] tables with name, scene, metric)")
+    goal = _read_targets(data, targets, problems)
+    n_seeds, tolerance = _read_settings(data, seeds, problems)
+    if problems:
+        raise QuantaError(f"{path}: {len(problems)} problem(s) in the calibration file:\n" +
+                          "\n".join("  - " + p for p in problems))
+    return Calibration(path, params, tests, goal, n_seeds, float(tolerance), str(data.get("note", "")))
+
+
+def _tables(data: dict, key: str, problems: list) -> list:
+    """The ``[[key]]`` tables; anything else is a problem (a ``[key]`` table written with one bracket)."""
+    value = data.get(key, [])
+    if isinstance(value, list) and all(isinstance(v, dict) for v in value):
+        return value
+    problems.append(f"{key}: expected [[{key}]] tables (two brackets: one table per {key}), got {value!r:.80}")
+    return []
+
+
+def _read_parameters(tables: list, problems: list) -> list[Parameter]:
+    """The ``[[parameter]]`` tables, each checked on its own."""
     params = []
-
-    def tables(key):
-        """The ``[[key]]`` tables; anything else is a problem (a ``[key]`` table written with one bracket)."""
-        value = data.get(key, [])
-        if isinstance(value, list) and all(isinstance(v, dict) for v in value):
-            return value
-        problems.append(f"{key}: expected [[{key}]] tables (two brackets: one table per {key}), got {value!r:.80}")
-        return []
-
-    for i, p in enumerate(tables("parameter")):
+    for i, p in enumerate(tables):
         where = f"parameter[{i}]"
         try:
             keys = p["keys"] if isinstance(p.get("keys"), list) else [p["keys"]]
@@ -126,8 +141,13 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
             problems.append(f"{where}: missing {exc.args[0]!r} (each [[parameter]] has name, keys, start, bounds)")
         except (TypeError, ValueError):
             problems.append(f"{where}: start and bounds must be numbers (bounds = [low, high])")
+    return params
+
+
+def _read_tests(tables: list, path: Path, problems: list) -> list[Test]:
+    """The ``[[test]]`` tables; their scene and metric files are relative to the calibration file."""
     tests = []
-    for i, t in enumerate(tables("test")):
+    for i, t in enumerate(tables):
         where = f"test[{i}]"
         try:
             scene = (path.parent / t["scene"]).resolve()
@@ -138,6 +158,11 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
             tests.append(Test(str(t["name"]), scene, [str(s) for s in t.get("set", [])], metric))
         except KeyError as exc:
             problems.append(f"{where}: missing {exc.args[0]!r} (each [[test]] has name, scene, metric, optional set)")
+    return tests
+
+
+def _check_parameters(params: list[Parameter], problems: list) -> None:
+    """The parameters together: some given, names and keys each in one, ``relative_to`` chains, not all held."""
     if not params:
         problems.append("parameter: none given ([[parameter]] tables with name, keys, start, bounds)")
     by_name = {p.name: p for p in params}
@@ -159,8 +184,10 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
             q = by_name[q.relative_to]
     if params and all(p.held for p in params):
         problems.append("parameter: every parameter is held (equal bounds): nothing to calibrate")
-    if not tests:
-        problems.append("test: none given ([[test]] tables with name, scene, metric)")
+
+
+def _read_targets(data: dict, targets, problems: list) -> dict[str, float]:
+    """The ``[target]`` table, with ``targets`` replacing or adding to it."""
     goal = {}
     raw_target = data.get("target", {})
     if not isinstance(raw_target, dict):
@@ -173,6 +200,11 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
             goal[str(k)] = float(v)
     if not goal and not any(p.startswith("target") for p in problems):
         problems.append("target: none given ([target] table, or --target FIGURE=VALUE)")
+    return goal
+
+
+def _read_settings(data: dict, seeds: int | None, problems: list) -> tuple:
+    """``seeds`` (the argument, else the file's) and ``tolerance``; a bad one is a problem and its default."""
     n_seeds = seeds if seeds is not None else data.get("seeds", 5)
     if isinstance(n_seeds, bool) or not isinstance(n_seeds, int) or n_seeds < 1:
         problems.append(f"seeds = {n_seeds!r}: must be a whole number, at least 1")
@@ -181,10 +213,7 @@ def load_calibration(path, targets=None, seeds: int | None = None) -> Calibratio
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not 0 < tolerance < 1:
         problems.append(f"tolerance = {tolerance!r}: must be a number between 0 and 1 (0.05: within 5 %)")
         tolerance = 0.05
-    if problems:
-        raise QuantaError(f"{path}: {len(problems)} problem(s) in the calibration file:\n" +
-                          "\n".join("  - " + p for p in problems))
-    return Calibration(path, params, tests, goal, n_seeds, float(tolerance), str(data.get("note", "")))
+    return n_seeds, tolerance
 
 
 @dataclass
@@ -226,25 +255,69 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
               max_evaluations: int = 12, log=print) -> CalibrationResult:
     """Search the parameters (see the module docstring); ``max_evaluations`` bounds the optimiser's
     figure evaluations (the Jacobian's points not counted)."""
-    import numpy as np
     from scipy.optimize import least_squares
 
-    t0 = time.perf_counter()
-    out = Path(out)
-    free = [p for p in cal.parameters if not p.held]
-    names = [p.name for p in free]
-    lo = np.log([p.bounds[0] for p in free])
-    hi = np.log([p.bounds[1] for p in free])
-    x0 = np.log([p.start for p in free])
-    by_name = {p.name: p for p in cal.parameters}
-    wanted = sorted(cal.targets)
-    result = CalibrationResult(best=None)
-    cache: dict[tuple, Evaluation] = {}
+    search = _Search(cal, out, workers, threads, scheduler, timeout, log)
+    result = search.result
+    log(f"calibrating {', '.join(search.names)} to " + ", ".join(f"{f} = {cal.targets[f]:.4g}" for f in search.wanted) +
+        f" (mean of {cal.seeds} seed(s), within {cal.tolerance:.0%}); tests: {', '.join(t.name for t in cal.tests)}")
+    try:
+        least_squares(search.residuals, search.x0, jac=search.jacobian, bounds=(search.lo, search.hi), method="trf",
+                      x_scale=1.0, max_nfev=max_evaluations, xtol=1e-3, ftol=1e-4)
+    except _Reached:
+        pass
+    result.reached = result.best is not None and result.best.worst <= cal.tolerance
+    result.finished = True
+    result.wall = time.perf_counter() - search.t0
+    write_report(search.out, cal, result)
+    return result
 
-    def key_values(x) -> dict[str, float]:
+
+class _Search:
+    """The state of one :func:`calibrate`: the free parameters (their logarithms are the optimiser's x), the
+    evaluations met so far by point, the last Jacobian, and the result kept as it goes."""
+
+    def __init__(self, cal: Calibration, out, workers, threads, scheduler, timeout, log):
+        import numpy as np
+
+        self.t0 = time.perf_counter()
+        self.cal = cal
+        self.out = Path(out)
+        self.workers, self.threads, self.scheduler, self.timeout, self.log = workers, threads, scheduler, timeout, log
+        free = [p for p in cal.parameters if not p.held]
+        self.names = [p.name for p in free]
+        self.lo = np.log([p.bounds[0] for p in free])
+        self.hi = np.log([p.bounds[1] for p in free])
+        self.x0 = np.log([p.start for p in free])
+        self.by_name = {p.name: p for p in cal.parameters}
+        self.wanted = sorted(cal.targets)
+        self.result = CalibrationResult(best=None)
+        self.cache: dict[tuple, Evaluation] = {}
+        self.has = self._scene_keys()
+        self.last = {}  # the point, residuals and Jacobian of the last call
+
+    def _scene_keys(self) -> dict[str, set]:
+        """Test -> the parameter keys its scene has (a platen's stiffness means nothing to a jaw test)."""
+        from quanta.scene import load_scene
+
+        cal = self.cal
+        has = {}
+        for test in cal.tests:
+            raw = load_scene(test.scene, overrides=test.sets).raw
+            known = flat_keys(raw)
+            has[test.name] = {k for p in cal.parameters for k in p.keys if k in known or settable(raw, k)}
+        orphans = sorted({k for p in cal.parameters for k in p.keys} - set().union(*has.values()))
+        if orphans:
+            raise QuantaError(f"{cal.file}: parameter key(s) {', '.join(orphans)} are in none of the tests' scenes")
+        return has
+
+    def key_values(self, x) -> dict[str, float]:
         """Each parameter's value for its keys: its own (x, or held) times its relative_to's."""
+        import numpy as np
+
+        cal, by_name = self.cal, self.by_name
         own = {p.name: p.start for p in cal.parameters if p.held}
-        own.update(zip(names, (float(v) for v in np.exp(x))))
+        own.update(zip(self.names, (float(v) for v in np.exp(x))))
 
         def value(name):
             p = by_name[name]
@@ -252,34 +325,31 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
 
         return {p.name: value(p.name) for p in cal.parameters}
 
-    from quanta.scene import load_scene
+    def case(self, x, test) -> list[str]:
+        vals = self.key_values(x)
+        return [f"{k}={vals[p.name]!r}" for p in self.cal.parameters for k in p.keys if k in self.has[test.name]]
 
-    has = {}  # test -> the parameter keys its scene has (a platen's stiffness means nothing to a jaw test)
-    for test in cal.tests:
-        raw = load_scene(test.scene, overrides=test.sets).raw
-        known = flat_keys(raw)
-        has[test.name] = {k for p in cal.parameters for k in p.keys if k in known or settable(raw, k)}
-    orphans = sorted({k for p in cal.parameters for k in p.keys} - set().union(*has.values()))
-    if orphans:
-        raise QuantaError(f"{cal.file}: parameter key(s) {', '.join(orphans)} are in none of the tests' scenes")
-
-    def case(x, test) -> list[str]:
-        vals = key_values(x)
-        return [f"{k}={vals[p.name]!r}" for p in cal.parameters for k in p.keys if k in has[test.name]]
-
+    @staticmethod
     def point(x) -> tuple:
+        import numpy as np
+
         return tuple(np.round(x, 12))
 
-    def evaluate(points) -> list[Evaluation]:
+    def evaluate(self, points) -> list[Evaluation]:
         """The figures at each of ``points`` (log parameters): one sweep per test over points x seeds."""
+        import numpy as np
+
+        cal, out, log, result, cache = self.cal, self.out, self.log, self.result, self.cache
+        point, case, wanted = self.point, self.case, self.wanted
         todo = [x for x in points if point(x) not in cache]
         if todo:
             by_point = [dict() for _ in todo]
             spread = [dict() for _ in todo]
             for test in cal.tests:
                 res = run_sweep(test.scene, {}, cases=[case(x, test) for x in todo], seeds=cal.seeds, sets=test.sets,
-                                out=out / test.name, metric=test.metric, workers=workers, threads=threads,
-                                scheduler=scheduler, timeout=timeout, log=lambda line: log(f"  {test.name}: {line}"))
+                                out=out / test.name, metric=test.metric, workers=self.workers, threads=self.threads,
+                                scheduler=self.scheduler, timeout=self.timeout,
+                                log=lambda line: log(f"  {test.name}: {line}"))
                 result.runs += res.ran
                 result.reused += res.skipped
                 bad = [r for r in res.rows if r["status"] != "completed" or r.get("message")]
@@ -307,8 +377,8 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
                     have = sorted(f for f in by_point[k] if f != "peaked")
                     raise QuantaError(f"{cal.file}: target(s) {', '.join(missing)} are not figures of any test; "
                                       f"the tests' metrics give: {', '.join(have)}")
-                values = dict(zip(names, (float(v) for v in np.exp(x))))
-                kv = key_values(x)
+                values = dict(zip(self.names, (float(v) for v in np.exp(x))))
+                kv = self.key_values(x)
                 settings = {k: kv[p.name] for p in cal.parameters for k in p.keys}
                 errors = {f: by_point[k][f] / cal.targets[f] - 1.0 for f in wanted}
                 ev = Evaluation(values, {f: by_point[k][f] for f in wanted}, {f: spread[k][f] for f in wanted},
@@ -316,62 +386,53 @@ def calibrate(cal: Calibration, out, workers=None, threads: int = 1, scheduler=N
                 cache[point(x)] = ev
         return [cache[point(x)] for x in points]
 
-    def seen(ev: Evaluation, what: str) -> None:
+    def seen(self, ev: Evaluation, what: str) -> None:
+        cal, result = self.cal, self.result
         if ev in result.evaluations:
             return
         result.evaluations.append(ev)
-        log(f"{what} {len(result.evaluations)}: " + ", ".join(f"{n} = {v:.4g}" for n, v in ev.values.items())
-            + " -> " + ", ".join(f"{f} {ev.figures[f]:.4g} ({ev.errors[f]:+.1%})" for f in wanted)
-            + f"  [{result.runs} runs so far, {time.perf_counter() - t0:.0f} s]")
+        self.log(f"{what} {len(result.evaluations)}: " + ", ".join(f"{n} = {v:.4g}" for n, v in ev.values.items())
+                 + " -> " + ", ".join(f"{f} {ev.figures[f]:.4g} ({ev.errors[f]:+.1%})" for f in self.wanted)
+                 + f"  [{result.runs} runs so far, {time.perf_counter() - self.t0:.0f} s]")
         rank = (ev.worst > cal.tolerance, ev.cost)  # within the tolerance first, then the smallest objective
         if result.best is None or rank < (result.best.worst > cal.tolerance, result.best.cost):
             result.best = ev
-        result.wall = time.perf_counter() - t0
-        write_report(out, cal, result)  # kept as it goes: a stop or Ctrl-C leaves the evaluations so far
+        result.wall = time.perf_counter() - self.t0
+        write_report(self.out, cal, result)  # kept as it goes: a stop or Ctrl-C leaves the evaluations so far
         if ev.worst <= cal.tolerance:
             raise _Reached
 
-    def ratios(ev: Evaluation):
-        return np.array([_log_ratio(ev.figures[f], cal.targets[f]) for f in wanted])
+    def ratios(self, ev: Evaluation):
+        import numpy as np
 
-    def residuals(x):
-        ev = evaluate([x])[0]
-        seen(ev, "evaluation")
-        return ratios(ev)
+        return np.array([_log_ratio(ev.figures[f], self.cal.targets[f]) for f in self.wanted])
 
-    last = {}  # the point, residuals and Jacobian of the last call
+    def residuals(self, x):
+        ev = self.evaluate([x])[0]
+        self.seen(ev, "evaluation")
+        return self.ratios(ev)
 
-    def jacobian(x):
-        base = residuals(x)  # from the cache: least_squares evaluated x before asking for its Jacobian
+    def jacobian(self, x):
+        import numpy as np
+
+        last, lo, hi = self.last, self.lo, self.hi
+        base = self.residuals(x)  # from the cache: least_squares evaluated x before asking for its Jacobian
         if last and np.sum(base ** 2) < BROYDEN_BELOW * np.sum(last["r"] ** 2):
             # a good step: Broyden's update of the last Jacobian along it, no runs (a poor one: differences again)
             s_, y_ = x - last["x"], base - last["r"]
             jac = last["J"] + np.outer(y_ - last["J"] @ s_, s_) / float(s_ @ s_)
-            log(f"  Jacobian: Broyden update along the last step (its objective {np.sum(base ** 2):.3g} against "
-                f"{np.sum(last['r'] ** 2):.3g})")
+            self.log(f"  Jacobian: Broyden update along the last step (its objective {np.sum(base ** 2):.3g} against "
+                     f"{np.sum(last['r'] ** 2):.3g})")
         else:
             steps = [np.where(np.arange(len(x)) == j, x + _step(x[j], lo[j], hi[j]), x) for j in range(len(x))]
-            evs = evaluate(steps)
+            evs = self.evaluate(steps)
             for ev in evs:
-                seen(ev, "difference point")
-            jac = np.empty((len(wanted), len(x)))
+                self.seen(ev, "difference point")
+            jac = np.empty((len(self.wanted), len(x)))
             for j, ev in enumerate(evs):
-                jac[:, j] = (ratios(ev) - base) / (steps[j][j] - x[j])
+                jac[:, j] = (self.ratios(ev) - base) / (steps[j][j] - x[j])
         last.update(x=np.array(x), r=base, J=jac)
         return jac
-
-    log(f"calibrating {', '.join(names)} to " + ", ".join(f"{f} = {cal.targets[f]:.4g}" for f in wanted) +
-        f" (mean of {cal.seeds} seed(s), within {cal.tolerance:.0%}); tests: {', '.join(t.name for t in cal.tests)}")
-    try:
-        least_squares(residuals, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale=1.0,
-                      max_nfev=max_evaluations, xtol=1e-3, ftol=1e-4)
-    except _Reached:
-        pass
-    result.reached = result.best is not None and result.best.worst <= cal.tolerance
-    result.finished = True
-    result.wall = time.perf_counter() - t0
-    write_report(out, cal, result)
-    return result
 
 
 #: columns of a sweep's rows that are not a metric's figures (``peaked``: the rock metric's flag)
