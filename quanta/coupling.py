@@ -51,9 +51,10 @@ class CouplingLaw(Component):
     #: remove, at set-up, particles of the first set whose centres lie inside a disc of the second
     #: (a fluid particle inside a solid at the start is not a state any law can start from)
     clears_overlap: ClassVar[bool] = True
-    #: the law places boundary particles in the fluid phase (``ParticleView.add_boundary``) in :meth:`setup`:
-    #: a fluid phase that hosts the first set then prepares its boundary-particle terms
-    boundary_particles: ClassVar[bool] = False
+    #: capabilities the law uses of the first set's phase (:meth:`~quanta.phase.ParticleView.capability`), e.g.
+    #: ``("boundary_particles",)``: the phase sees them when it is built (the SPH phase then prepares its
+    #: boundary-particle terms), and a coupling whose first set's phase does not offer one of them is refused at set-up
+    needs: ClassVar[tuple[str, ...]] = ()
 
     def setup(self, a, b) -> list[str]:
         """Once, before the run, with the two :class:`~quanta.phase.ParticleView` objects: place boundary
@@ -62,8 +63,9 @@ class CouplingLaw(Component):
         return []
 
     def boundaries(self) -> list:
-        """The :class:`~quanta.phase.BoundaryView` objects this law placed in :meth:`setup` (none by default):
-        the conformance suite checks that the force and torque on each body are the sums of their reactions."""
+        """The boundary-particle sets this law placed in :meth:`setup` through the fluid phase's
+        ``"boundary_particles"`` capability (none by default): the conformance suite checks that the force
+        and torque on each body are the sums of their reactions."""
         return []
 
     def cutoff(self, radius_a: np.ndarray, radius_b: np.ndarray) -> np.ndarray:
@@ -171,8 +173,15 @@ def build_couplings(scene, phases):
                 problems.append(Problem(scene.source, f"{cfg.key}.between[{k}]", set_name,
                                         f"{what}; coupling {cfg.law.name!r} needs a {kind} set here: {accepted}"))
             chosen.append(view)
-        if all(v is not None and v.kind == kind for v, kind in zip(chosen, cfg.law.kinds)):
-            couplings.append(CouplingStage(cfg, *chosen))
+        if not all(v is not None and v.kind == kind for v, kind in zip(chosen, cfg.law.kinds)):
+            continue
+        missing = [need for need in cfg.law.needs if chosen[0].capability(need) is None]
+        if missing:
+            problems.append(Problem(scene.source, f"{cfg.key}.between[0]", cfg.between[0],
+                                    f"coupling {cfg.law.name!r} needs the capability {', '.join(map(repr, missing))} "
+                                    f"of this set's phase ({chosen[0].phase.name!r}), which does not offer it"))
+            continue
+        couplings.append(CouplingStage(cfg, *chosen))
     if problems:
         raise SceneError(problems)
     notes = []

@@ -14,7 +14,8 @@ returns a :class:`Phase`.  The loop only ever talks to phases through this proto
   :meth:`Phase.history`;
 * state: :meth:`Phase.snapshot` / :meth:`Phase.restore` of *all* its state (a run
   restored from a snapshot continues bit for bit as the original);
-* other phases: :meth:`Phase.views`, one :class:`ParticleView` per particle set.
+* other phases: :meth:`Phase.views`, one :class:`ParticleView` per particle set, and the
+  capabilities a phase offers for a set by name (:meth:`Phase.view_capability`).
 
 Units in views (one convention for the whole project): the simulation is two-dimensional,
 and every extensive quantity a view shows or takes is **per metre of thickness**: mass in
@@ -99,55 +100,17 @@ class ParticleView:
         Ly or None) (m, the periodic lengths of its box)}``; else None."""
         return self.phase.view_resolution(self.name)
 
-    def add_boundary(self, name: str, x: np.ndarray, volume: np.ndarray, no_slip: bool = True,
-                     clamp_negative: bool = False) -> "BoundaryView":
-        """Boundary particles for this fluid, carried by something else (at set-up, before the run).
+    def capability(self, name: str):
+        """What the phase offers for this set under the capability ``name``, or None where it offers none.
 
-        ``x`` (k, 2) positions (m), ``volume`` (k,) their areas (m^2 per m of thickness); ``no_slip``: in the
-        viscous terms they show the fluid the no-slip velocity 2 v_w - <v_f>, else their own velocity;
-        ``clamp_negative``: their pressure is kept at or above the fluid's reference pressure (no suction, as
-        a free-surface tank's walls; off: a wake's suction acts on the body).  The fluid
-        phase treats them like its own extrapolated walls (they enter its density sums; pressure
-        and no-slip velocity come from the fluid around them, with the acceleration the owner
-        gives), and keeps their pair forces on the fluid apart (:meth:`BoundaryView.push`).  The owner
-        moves them (:meth:`BoundaryView.move`), hands the push to the fluid through the view's
-        :meth:`add_force` and takes the reaction (:meth:`BoundaryView.reaction`) itself: equal and
-        opposite forces, held over the same step."""
-        return self.phase.view_add_boundary(self.name, name, np.asarray(x, np.float64).reshape(-1, 2),
-                                            np.asarray(volume, np.float64).reshape(-1), no_slip, clamp_negative)
+        The core names no capability and knows none: a phase plugin documents the ones it offers
+        (the SPH phase: ``"boundary_particles"``, a host for boundary particles carried by another
+        phase's bodies, docs/phases.md) and a coupling law that needs one declares it in its ``needs``
+        and finds it here at set-up."""
+        return self.phase.view_capability(self.name, name)
 
     def __repr__(self) -> str:
         return f"ParticleView({self.phase.name}.{self.name}, {self.kind})"
-
-
-class BoundaryView:
-    """Boundary particles a fluid phase hosts for an owner (a coupling law): see
-    :meth:`ParticleView.add_boundary`.  Rows follow the order they were given in."""
-
-    def __init__(self, phase: "Phase", fluid: str, name: str, ids: np.ndarray):
-        self.phase, self.fluid, self.name, self.ids = phase, fluid, name, ids
-
-    @property
-    def n(self) -> int:
-        return int(self.ids.shape[0])
-
-    def move(self, x: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
-        """Where they are at the end of the step now starting (m), their velocity (m/s) and acceleration
-        (m/s^2): the fluid's next pair loop sees them there."""
-        self.phase.view_boundary_move(self, x, v, a)
-
-    def positions(self) -> np.ndarray:
-        """(k, 2) where they are now (m; on a periodic axis the fluid phase may have wrapped them)."""
-        return self.phase.view_boundary_positions(self)
-
-    def reaction(self) -> np.ndarray:
-        """(k, 2) force (N per m of thickness) the fluid exerts on each of them, from the fluid's last pair loop."""
-        return self.phase.view_boundary_reaction(self)
-
-    def push(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(ids, forces (n, 2) N/m)`` on every particle of the fluid set from all these boundary particles,
-        from the same pair loop: minus the sum of :meth:`reaction` (to round-off)."""
-        return self.phase.view_boundary_push(self)
 
 
 class Phase(abc.ABC):
@@ -155,6 +118,9 @@ class Phase(abc.ABC):
 
     #: the phase's name, as in the plan and in messages ("sph", "bpm")
     name: str = ""
+    #: the phase's own positions in the calculation cycle, in order, between the core's ``predict`` and
+    #: ``correct`` (:func:`quanta.plan.cycle`): the slots its :meth:`stages` may use besides the core's
+    slots: tuple[str, ...] = ()
     #: True when the phase can run several of its own steps inside one step of the loop
     #: (:meth:`advance`); the loop then sub-cycles it where its step is much smaller.  Such a phase
     #: also has a settable ``time`` (s) and an integer ``substeps`` the loop sets before each step
@@ -279,21 +245,10 @@ class Phase(abc.ABC):
     def view_resolution(self, set_name: str) -> dict | None:
         return None
 
-    def view_add_boundary(self, set_name: str, name: str, x, volume, no_slip: bool = True,
-                          clamp_negative: bool = False) -> BoundaryView:
-        raise NotImplementedError(f"phase {self.name!r} cannot host boundary particles")
-
-    def view_boundary_move(self, boundary: BoundaryView, x, v, a) -> None:
-        raise NotImplementedError
-
-    def view_boundary_reaction(self, boundary: BoundaryView):
-        raise NotImplementedError
-
-    def view_boundary_push(self, boundary: BoundaryView):
-        raise NotImplementedError
-
-    def view_boundary_positions(self, boundary: BoundaryView):
-        raise NotImplementedError
+    def view_capability(self, set_name: str, name: str):
+        """What this phase offers for set ``set_name`` under capability ``name`` (:meth:`ParticleView.capability`);
+        None: nothing (the default)."""
+        return None
 
     def clear_coupling(self) -> None:
         """Zero the coupling forces accumulated through the views (a new evaluation starts)."""

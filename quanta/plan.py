@@ -1,7 +1,9 @@
 """The plan: the ordered stages of the calculation cycle for one scene.
 
 Phases (SPH, BPM, coupling, ...) contribute :class:`Stage` objects tagged with a
-position in the cycle (paper Fig. 12); the plan merges them in cycle order.  A
+position in the cycle (paper Fig. 12); the plan merges them in cycle order. The core
+names only the positions every phase shares (coupling, predict, correct, check); a phase
+declares its own between them (:attr:`quanta.phase.Phase.slots`).  A
 stage with nothing to do is not in the plan: the phase reports it as skipped, with
 the reason, and ``quanta plan SCENE`` prints both lists.
 """
@@ -10,19 +12,26 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Callable
 
-#: positions in the calculation cycle, in order
-CYCLE = (
+#: the core's positions in the calculation cycle: before every phase's own slots ...
+BEFORE = (
     "coupling",     # interaction between phases, both at the start of the step; held over the step
-    "predict",      # first half of the integrator (kick, drift)
-    "boundaries",   # periodic wrap, inflow/outflow
-    "neighbours",   # cell lists
-    "density",      # summation density passes
-    "eos",          # pressure from density
-    "rates",        # SPH pair loop
-    "contacts",     # BPM contacts and bonds (a sub-cycling phase's whole sub-steps)
-    "correct",      # second half of the integrator
+    "predict",      # first half of each phase's integrator (kick, drift)
+)
+#: ... and after them
+AFTER = (
+    "correct",      # second half of each phase's integrator
     "check",        # blow-up detection
 )
+
+
+def cycle(phases) -> tuple[str, ...]:
+    """The slots of the calculation cycle, in order: :data:`BEFORE`, the slots each phase declares
+    (:attr:`quanta.phase.Phase.slots`, in the phases' order; a name two phases declare sits where the first
+    put it), :data:`AFTER`."""
+    names = list(BEFORE)
+    for ph in phases:
+        names += [s for s in getattr(ph, "slots", ()) if s not in names and s not in AFTER]
+    return tuple(names) + AFTER
 
 
 @dataclass
@@ -31,7 +40,7 @@ class Stage:
 
     Attributes:
         phase: the phase that runs it (e.g. ``"sph"``).
-        slot: its position in :data:`CYCLE`.
+        slot: its position in the cycle (:func:`cycle`): one of the core's or of its phase's ``slots``.
         name: a short name.
         components: the components it runs, as ``"role: name"`` strings.
         detail: what it does, for ``quanta plan``.
@@ -67,6 +76,7 @@ class Plan:
     stages: list[Stage]
     skipped: list[Skipped]
     fields: dict[str, list[str]] = field(default_factory=dict)  # phase -> allocated fields
+    cycle: tuple[str, ...] = BEFORE + AFTER  # the slots, in order
     #: how the phases are stepped (written by the simulation): lines for ``quanta plan``
     stepping: list[str] = field(default_factory=list)
 
@@ -82,11 +92,13 @@ class Plan:
                 fields[ph.name] = sorted(store.arrays)
         stages += list(extra)
         skipped += list(skipped_extra)
+        order = cycle(phases)
         for s in stages:
-            if s.slot not in CYCLE:
-                raise ValueError(f"stage {s.name!r} of phase {s.phase!r} has unknown slot {s.slot!r}")
-        stages.sort(key=lambda s: CYCLE.index(s.slot))  # stable: a phase's order within a slot is kept
-        return cls(stages, skipped, fields)
+            if s.slot not in order:
+                raise ValueError(f"stage {s.name!r} of phase {s.phase!r} has slot {s.slot!r}, which neither the core "
+                                 f"nor a phase declares; the cycle: {', '.join(order)}")
+        stages.sort(key=lambda s: order.index(s.slot))  # stable: a phase's order within a slot is kept
+        return cls(stages, skipped, fields, order)
 
     @property
     def batched(self) -> bool:

@@ -62,6 +62,14 @@ class BoundedSpring(Spring):
         return 1.0e-7
 
 
+class NeedySpring(Spring):
+    """The spring law declaring a capability no phase offers (for the test of the loader's refusal)."""
+
+    name = "needy_spring_test"
+    summary = "test law: the spring, needing a capability named 'telepathy'"
+    needs = ("telepathy",)
+
+
 class SwirlParams(Params):
     amplitude: float = Field(1.0, description="(m/s^2)")
 
@@ -80,4 +88,4 @@ class Swirl(Component):
 
 @hookimpl
 def quanta_components():
-    return [Spring, BoundedSpring, Swirl]
+    return [Spring, BoundedSpring, NeedySpring, Swirl]

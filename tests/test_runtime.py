@@ -146,6 +146,22 @@ def test_coupling_names_unknown_or_wrong_sets():
         Scene.from_dict(data, registry=REG)
 
 
+def test_capabilities_are_found_by_name_and_a_missing_one_is_refused():
+    """A phase offers capabilities per set by name (the SPH phase a boundary-particle host for a fluid set,
+    the BPM phase none); a coupling law that needs one the first set's phase lacks is refused at set-up."""
+    sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
+    views = {name: v for ph in sim.phases for name, v in ph.views().items()}
+    host = views["water"].capability("boundary_particles")
+    assert callable(getattr(host, "add", None))
+    assert views["water"].capability("telepathy") is None
+    assert views["puck"].capability("boundary_particles") is None
+    data = coupled_scene()
+    data["coupling"][0]["name"] = "needy_spring_test"
+    with pytest.raises(SceneError, match=r"coupling\[0\]\.between\[0\] = 'water'.*needs the capability 'telepathy' "
+                                         r"of this set's phase \('sph'\), which does not offer it"):
+        Simulation(Scene.from_dict(data, registry=REG))
+
+
 def test_gravity_acts_on_solids_too():
     """[body_force] pulls discs as well as fluid: a bonded puck in free fall drops g t^2 / 2."""
     data = coupled_scene()

@@ -23,6 +23,8 @@ class BPMRuntime(Phase):
     """The BPM phase: discs, bonds, contacts, platens; steps in compiled code, sub-cycles in coupled scenes."""
 
     name = "bpm"
+    #: contacts: the bonds and contacts, the whole sub-steps of a sub-cycling BPM phase
+    slots = ("contacts",)
     subcycles = True
 
     def __init__(self, scene, cfg):

@@ -73,7 +73,7 @@ class BoundaryParticleCoupling(CouplingLaw):
     Params = BoundaryParticleParams
     kinds = ("fluid", "solid")
     energy = "none"
-    boundary_particles = True
+    needs = ("boundary_particles",)
     examples = [{}]
 
     def cutoff(self, radius_a, radius_b):
@@ -105,8 +105,9 @@ class BoundaryParticleCoupling(CouplingLaw):
         self._owner = np.concatenate(owner)
         self._disc_ids = d.ids.copy()
         x, v, acc = self._kinematics(d, 0.0)
-        self._boundary = a.add_boundary(f"{b.name}_boundary", x, np.concatenate(areas), self.params.no_slip,
-                                        self.params.clamp_negative)
+        host = a.capability("boundary_particles")  # the loader checked that the phase offers it
+        self._boundary = host.add(f"{b.name}_boundary", x, np.concatenate(areas), self.params.no_slip,
+                                  self.params.clamp_negative)
         self._boundary.move(x, v, acc)
         return [f"{self._boundary.n} boundary particles of {a.name!r} carried by {d.n} disc(s) of {b.name!r} "
                 f"(spacing {dx:.4g} m, {self.params.depth:g} x the kernel support {support:.4g} m deep), "

@@ -9,7 +9,7 @@
 * for a law between a fluid and a solid, :func:`check_closed_box`: water in a doubly periodic
   box with one moving, spinning BPM disc, coupled by the law, 1000 steps: the total linear
   momentum of fluid and disc stays constant to round-off;
-* for a law that places boundary particles in the fluid (``boundary_particles``: it has no
+* for a law that places boundary particles in the fluid (``needs = ("boundary_particles",)``: it has no
   forces without a fluid phase), :func:`check_boundary_pairs` in that box instead of the
   sample-set checks (the same properties, translation and a turn by 90 degrees included).
 """
@@ -92,7 +92,7 @@ def _closed_box(law, registry, shift=(0.0, 0.0), turn=False):
 
 
 def check_boundary_pairs(law, registry=None, steps: int = 20) -> None:
-    """For a law that places boundary particles (``boundary_particles``), in the closed box after ``steps``
+    """For a law that places boundary particles (``needs = ("boundary_particles",)``), in the closed box after ``steps``
     steps: the forces on fluid and disc cancel, the disc's force is the sum of its boundary particles'
     reactions (:meth:`~quanta.coupling.CouplingLaw.boundaries`) and its torque the sum of r x f about its
     centre, no force on a fluid particle farther than the law's cutoff from the disc, and the same forces
@@ -133,7 +133,7 @@ def check_boundary_pairs(law, registry=None, steps: int = 20) -> None:
 
 
 def check_all(law, registry=None) -> None:
-    if getattr(law, "boundary_particles", False):
+    if "boundary_particles" in law.needs:
         # a law that works through the fluid phase's own boundary particles has no forces without a phase:
         # its checks run in the closed box
         check_boundary_pairs(law, registry)

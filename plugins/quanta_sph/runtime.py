@@ -10,11 +10,12 @@ from quanta.compile import Loops
 from quanta.errors import SimulationError
 from quanta.neighbors import CellGrid, GridTooLarge, balanced_order, neighbour_cell
 from quanta.particles import FieldSpec, ParticleStore, SetInfo
-from quanta.phase import BoundaryView, ParticleView, Phase, SetData
+from quanta.phase import ParticleView, Phase, SetData
 from quanta.plan import Skipped, Stage
 
 from . import integrate as I
 from .codegen import generate
+from .hosting import CAPABILITY, BoundaryHost
 from .walls import CarriedWall
 
 FIELDS = {
@@ -65,6 +66,9 @@ class SPHRuntime(Phase):
     """The SPH phase: particle store (capacity + active count), generated loops, stages of the cycle."""
 
     name = "sph"
+    #: boundaries: periodic wrap, open boundaries, deletion; neighbours: cell lists; density: summation or rates;
+    #: eos: pressure, wall extrapolation; rates: the pair loops
+    slots = ("boundaries", "neighbours", "density", "eos", "rates")
 
     def __init__(self, scene, cfg):
         self.scene = scene
@@ -150,7 +154,7 @@ class SPHRuntime(Phase):
         # law that places them names one of these fluids (their particles come at the law's set-up)
         fluid_names = {f.name for f in cfg.fluids}
         self.carried_kind = 0
-        if any(getattr(c.law, "boundary_particles", False) and c.between[0] in fluid_names
+        if any(CAPABILITY in getattr(c.law, "needs", ()) and c.between[0] in fluid_names
                for c in getattr(scene, "couplings", [])):
             self.wall_models.append(CarriedWall(CarriedWall.Params()))
             self.carried_kind = len(self.wall_models)
@@ -977,14 +981,21 @@ class SPHRuntime(Phase):
         return {"spacing": float(self.cfg.fluids[info.index].fill.spacing), "support": float(self.rc),
                 "period": tuple(float(self.length[k]) if self.per[k] else None for k in range(2))}
 
-    def view_add_boundary(self, set_name, name, x, volume, no_slip=True, clamp_negative=False):
+    def view_capability(self, set_name, name):
+        """``"boundary_particles"`` for a fluid set: a :class:`~quanta_sph.hosting.BoundaryHost`."""
+        info = next((s for s in self.store.sets if s.name == set_name), None)
+        if name == CAPABILITY and info is not None and info.kind == "fluid":
+            return BoundaryHost(self, set_name)
+        return None
+
+    def add_carried(self, set_name, name, x, volume, no_slip, clamp_negative) -> np.ndarray:
+        """Boundary particles of fluid ``set_name`` carried by another phase (:mod:`quanta_sph.hosting`): a new
+        wall set ``name``; returns their ids."""
         st = self.store
-        info = next((s for s in st.sets if s.name == set_name), None)
-        if info is None or info.kind != "fluid":
-            raise ValueError(f"boundary particles need a fluid set; {set_name!r} is not one")
+        info = next(s for s in st.sets if s.name == set_name)
         if not self.carried_kind:
             raise ValueError("this SPH phase was not prepared for boundary particles: the coupling law must declare "
-                             "boundary_particles = True")
+                             f"needs = ({CAPABILITY!r},)")
         if any(s.name == name for s in st.sets):
             raise ValueError(f"a particle set named {name!r} exists already")
         if any(s.meta.get("fluid") == set_name for s in st.sets if s.kind == "wall" and s.meta):
@@ -1010,25 +1021,7 @@ class SPHRuntime(Phase):
         self.set_prm_rows.append(row[0])
         self.deleted = np.append(self.deleted, 0)
         self._version += 1
-        return BoundaryView(self, set_name, name, st["id"][rows].copy())
-
-    def view_boundary_move(self, boundary, x, v, a):
-        st = self.store
-        rows = self.rows_of(boundary.ids)
-        st["x"][rows] = x
-        st["v"][rows] = v
-        st["a_wall"][rows] = a
-
-    def view_boundary_push(self, boundary):
-        st = self.store
-        rows = self._set_rows(boundary.fluid)
-        return st["id"][rows].copy(), st["m"][rows, None] * st["a_carried"][rows]
-
-    def view_boundary_positions(self, boundary):
-        return self.store["x"][self.rows_of(boundary.ids)].copy()
-
-    def view_boundary_reaction(self, boundary):
-        return self.store["f_react"][self.rows_of(boundary.ids)].copy()
+        return st["id"][rows].copy()
 
     def view_force(self, set_name):
         st = self.store

@@ -195,7 +195,7 @@ class CarriedParams(Params):
 
 class CarriedWall(AdamiWall):
     """Adami-type boundary particles that a coupling law places in the fluid and moves with a body of
-    another phase (``ParticleView.add_boundary``): pressure extrapolated with the body's acceleration,
+    another phase (its ``"boundary_particles"`` capability, :mod:`quanta_sph.hosting`): pressure extrapolated with the body's acceleration,
     p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, no-slip velocity 2 v_w - <v_f>, the pressure
     work and viscous work of the pair in the fluid's energy equation, and the pair force on the fluid
     kept apart (``a_carried``, applied over the next step) with its reaction gathered per boundary particle.
