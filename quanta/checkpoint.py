@@ -8,7 +8,7 @@ what the run file held then (frames, rows per set, history rows).  It is written
 file, flushed to disk and renamed over the previous one, so a ``kill -9`` while writing leaves
 the previous checkpoint whole.  Resuming cuts the run file back to what it held at the checkpoint
 (frames written after it, before a kill, are written again, identically) and goes on from there:
-the resumed run ends in the state, bit for bit, of a run never stopped (tests/test_resume.py).
+the resumed run ends in the state, bit for bit, of a run never stopped (tests/core/test_resume.py).
 """
 from __future__ import annotations
 

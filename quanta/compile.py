@@ -111,7 +111,7 @@ def compile_module(source: str, depends_on=(), prefix: str = "quanta_gen") -> Mo
 # the body).  A scene whose parallel loops are not yet in the cache therefore takes its first steps with
 # a serial copy of the same source, while another process compiles the parallel module for the argument
 # types the serial one was called with; the run switches when that process is done.  The serial and
-# parallel loops give the same bits (no loop sums across particles; ``tests/test_serial_start.py``), so the
+# parallel loops give the same bits (no loop sums across particles; ``tests/core/test_serial_start.py``), so the
 # switch, wherever it falls, changes nothing in the results.
 
 #: how :class:`Loops` compile: ``auto`` (serial first, the parallel loops compiled in the background

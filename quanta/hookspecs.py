@@ -12,7 +12,7 @@ group.  Hooks are called at set-up time only (a pluggy call costs microseconds),
 never per particle or per step: plugins return *specifications* (component
 classes with pure ``@njit`` scalar functions) and the core compiles the loops.
 
-Each hook is documented in ``docs/hooks.md`` with an example; ``tests/test_hookspecs.py``
+Each hook is documented in ``docs/hooks.md`` with an example; ``tests/docs/test_hookspecs.py``
 fails when a hook here has no docs entry.
 """
 from __future__ import annotations

@@ -11,7 +11,7 @@ count to the CPUs left (at least 1, at most the run's ``threads``).
 Results do not depend on the thread count: every compiled loop gathers per particle (each sum is
 over one particle's neighbours, in a fixed order, by one thread) and the reductions are minima and
 maxima, so a run whose threads changed midway writes the same file, bit for bit, as one that kept
-them (tests/test_threads.py).
+them (tests/core/test_threads.py).
 
 Off where ``/proc/stat`` is missing (not Linux), for ``[run] adapt_threads = false``, and inside
 :func:`pinned` (the benchmarks' fixed-thread comparison).

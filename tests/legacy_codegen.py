@@ -1,6 +1,6 @@
 """The SPH loop generator as it was before the pair terms were declarations (commit 16871ac), frozen.
 
-Only tests/test_declared_terms.py uses it: the loops generated from the declarations must give the same bits
+Only tests/sph/test_declared_terms.py uses it: the loops generated from the declarations must give the same bits
 as these templates on every configuration the test runs. Not part of quanta; do not extend it."""
 from __future__ import annotations
 

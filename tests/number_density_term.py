@@ -1,4 +1,4 @@
-"""A pair term with a pass of its own, written as a third party writes one (tests/test_extra_terms.py): a gather
+"""A pair term with a pass of its own, written as a third party writes one (tests/sph/test_extra_terms.py): a gather
 pass sums each fluid particle's number density n_a = sum_b W_ab into a field ``nd``; the accelerations pass then
 adds a_a += k (1/nd_a + 1/nd_b) F_ab x_ab. It means nothing physical; it exercises every part of the
 declarations (a field, a pass before the accelerations, a term reading the field on both sides, an own

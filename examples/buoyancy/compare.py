@@ -13,7 +13,7 @@ Free discs (free.toml): the neutral disc's drift of its centre over the run; the
 rest height above the floor, and the water particles inside the disc (centre closer than R) or below the
 floor line, frame by frame, and from when on none. It fails if at the end any water particle is past the
 disc's first ring of boundary particles (R - dx/2) or the floor's first layer of wall particles (y = -dx/2):
-that is a leak; a particle settling a little inside R is where round-off puts it (tests/test_buoyancy.py).
+that is a leak; a particle settling a little inside R is where round-off puts it (tests/coupling/test_buoyancy.py).
 """
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ second-order central differences, Thom's formula for the wall vorticity, and a
 semi-implicit march to the steady state (implicit diffusion with a factorised matrix,
 explicit convection) until the vorticity changes by less than ``tol`` per unit time.
 Used as the reference for the SPH cavity (any Re) and checked against Ghia, Ghia & Shin
-(1982) in ``tests/test_cavity.py``.
+(1982) in ``tests/sph/test_cavity.py``.
 """
 from __future__ import annotations
 

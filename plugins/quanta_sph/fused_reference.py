@@ -7,7 +7,7 @@ this one case: the kernel, the pressure term and the viscosity inlined, the peri
 neighbour cell computed inline, no particle kinds, materials or per-component parameter rows. It
 runs on quanta's own cell-sorted arrays and cell list, so the two figures differ by the loop bodies
 only (not by the particle order or the grid), and it gives the same numbers (checked by
-tests/test_sph_bench.py and at every benchmark run).
+tests/sph/test_sph_bench.py and at every benchmark run).
 """
 from __future__ import annotations
 

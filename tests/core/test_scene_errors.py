@@ -160,7 +160,7 @@ def test_exit_status_and_no_traceback_in_a_real_process(channel_toml, write_scen
 def test_an_initial_pressure_below_what_the_eos_allows_is_named(recwarn):
     from pathlib import Path
 
-    scene = Path(__file__).resolve().parents[1] / "examples" / "buoyancy" / "scene.toml"
+    scene = Path(__file__).resolve().parents[2] / "examples" / "buoyancy" / "scene.toml"
     with pytest.raises(SceneError) as err:
         load_scene(scene, overrides=["sph.eos.background_pressure=5000.0",
                                      'fluid.water.pressure="rho0 * 9.81 * (0.4 - y) - 70000"'])
@@ -173,7 +173,7 @@ def test_a_bpm_packing_beyond_memory_is_refused_with_the_estimate():
     """A disc radius of 1e-8 m (22.3 TiB, a numpy traceback before) is refused at validation."""
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     with pytest.raises(SceneError, match=r"solid\[0\]\.genesis.*an estimated .* of memory.*a radius of at least"):
         load_scene(root / "examples/cantilever/scene.toml", overrides=["solid.beam.genesis.radius=1e-8"])
 
@@ -185,7 +185,7 @@ def test_parts_that_fit_alone_but_not_together_are_refused(monkeypatch):
 
     import quanta.memory as memory
 
-    scene = Path(__file__).resolve().parents[1] / "examples/lock_exchange/scene.toml"
+    scene = Path(__file__).resolve().parents[2] / "examples/lock_exchange/scene.toml"
     each = 0.38 * 0.16 / 2.5e-3 ** 2  # particles of each of its two fills
     monkeypatch.setattr(memory, "physical_memory", lambda: int(1.5 * each * memory.BYTES_PER_PARTICLE))
     with pytest.raises(SceneError) as err:

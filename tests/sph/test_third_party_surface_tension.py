@@ -13,7 +13,7 @@ import pytest
 
 from conftest import install_example_package
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "third_party_surface_tension"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "third_party_surface_tension"
 
 
 @pytest.fixture

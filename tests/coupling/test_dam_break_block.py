@@ -18,7 +18,7 @@ from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "dam_break_block"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "dam_break_block"
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ from pathlib import Path
 
 from quanta import hookspecs
 
-DOCS = Path(__file__).resolve().parents[1] / "docs" / "hooks.md"
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "hooks.md"
 
 
 def hooks():

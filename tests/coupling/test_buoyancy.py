@@ -12,7 +12,7 @@ from quanta.errors import SceneError
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "buoyancy"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "buoyancy"
 
 
 @pytest.fixture(scope="module")

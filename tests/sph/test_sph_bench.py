@@ -31,7 +31,7 @@ def test_scene_benchmark_splits_a_step_and_builds_a_box_of_the_same_components(t
     from quanta.workflows.bench.scenes import PARTS, _box, measure
     from quanta.scene import load_scene
 
-    scene = load_scene(Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder" / "body_frame.toml",
+    scene = load_scene(Path(__file__).resolve().parents[2] / "examples" / "gas_cylinder" / "body_frame.toml",
                        overrides=["fluid.air.fill.spacing=0.016", "run.progress=false", "run.threads=1",
                                   "run.adapt_threads=false"])
     m = measure(scene, 0.5, tmp_path / "run.h5", warm=0.2)
@@ -75,7 +75,7 @@ def test_plan_measure_estimates_the_run_time_and_the_estimate_benchmark_compares
     from quanta.scene import load_scene
     from quanta.workflows.throughput import measured_pace
 
-    src = Path(__file__).resolve().parents[1] / "examples" / "poiseuille" / "scene.toml"
+    src = Path(__file__).resolve().parents[2] / "examples" / "poiseuille" / "scene.toml"
     text = re.sub(r"(?m)^end_time = .*$", "end_time = 0.5", src.read_text())
     scene = tmp_path / "short.toml"
     scene.write_text(text)
@@ -104,7 +104,7 @@ def test_plan_measure_takes_a_run_that_ends_inside_the_window_whole_and_says_wha
     from quanta.scene import load_scene
     from quanta.workflows.throughput import measured_pace
 
-    scene = Path(__file__).resolve().parents[1] / "examples" / "cantilever" / "scene.toml"
+    scene = Path(__file__).resolve().parents[2] / "examples" / "cantilever" / "scene.toml"
     m = measured_pace(load_scene(scene, overrides=["run.threads=1", "run.end_time=0.003"]), 30.0)
     assert m["ended"] and "rest_ratio" in m["ends_early"], m
     assert m["seconds"] == pytest.approx(m["time0"] / m["first"] + m["wall"]) and m["wall"] < 30.0, m

@@ -14,7 +14,7 @@ import pytest
 
 import quanta
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 #: a run in its own process, killed with SIGKILL by itself once past step ``kill`` (none: runs to the end)
 _CHILD = """
@@ -100,7 +100,7 @@ def test_kill_9_at_random_steps_then_resume_is_bitwise_the_uninterrupted_run(nam
 @pytest.mark.validation
 @pytest.mark.parametrize("name", sorted(SCENES))
 def test_kill_9_at_10_random_steps_then_resume_is_bitwise_the_uninterrupted_run(name, tmp_path):
-    """The issue's measure: 10 kills per scene (python -m pytest -m validation tests/test_resume.py)."""
+    """The issue's measure: 10 kills per scene (python -m pytest -m validation tests/core/test_resume.py)."""
     _kill_and_resume(name, tmp_path, 10)
 
 

@@ -8,7 +8,7 @@ from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "viscous_cylinder"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "viscous_cylinder"
 SMALL = ["fluid.water.fill.spacing=0.016666666666666666",   # D/dx 6 (D/dx 8: 39 s warm, C_d 2.614, L/D 0.947)
          "domain.box=[[0.0, 1.2], [0.0, 0.8]]",
          "fluid.water.fill.rectangle=[[0.0, 1.2], [0.0, 0.8]]", "solid.disc.genesis.box=[[0.35, 0.45], [0.35, 0.45]]",

@@ -14,7 +14,7 @@ from quanta.compile import loops_mode_set
 from quanta.scene import Scene
 from quanta.simulation import Simulation
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 class FakeMachine:

@@ -10,7 +10,7 @@ from quanta.cli import main
 from quanta.errors import QuantaError
 from quanta.workflows.sweep import run_sweep
 
-ROCK = Path(__file__).resolve().parents[1] / "examples/rock_fracture"
+ROCK = Path(__file__).resolve().parents[2] / "examples/rock_fracture"
 
 #: an 8 mm x 16 mm uniaxial specimen of the example's rock (about 220 discs, a second or two a run)
 UCS_SETS = ["solid.rock.genesis.box=[[0.0, 0.008], [0.0, 0.016]]", "platen.top.point=[0.0, 0.016]",

@@ -19,7 +19,7 @@ def channel_run(tmp_path_factory):
     import sys
     from pathlib import Path
 
-    sys.path.insert(0, str(Path(__file__).parent))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, where conftest.py is
     from conftest import CHANNEL
 
     d = tmp_path_factory.mktemp("run")

@@ -10,7 +10,7 @@ from quanta.scene import Scene
 from quanta.simulation import Simulation
 from quanta_sph.bench import periodic_box_scene
 
-PLUGIN_SRC = Path(__file__).resolve().parents[1] / "examples" / "third_party_plugin" / "src"
+PLUGIN_SRC = Path(__file__).resolve().parents[2] / "examples" / "third_party_plugin" / "src"
 
 
 @pytest.fixture

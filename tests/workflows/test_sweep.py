@@ -14,7 +14,7 @@ from quanta.errors import QuantaError
 from quanta.workflows.sweep import (LocalPool, flat_keys, make_cases, parse_vary, plot_sweep, prepare, read_table, run_sweep,
                           seed_keys, split_values)
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 POISEUILLE = ROOT / "examples/poiseuille/scene.toml"
 #: a short Poiseuille run (about 1 s each, 920 particles)
 SHORT = ["run.end_time=0.05", "run.output_every=0.05", "run.output_times=[]"]

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 
 from quanta.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = [ROOT / "examples/poiseuille/scene.toml", ROOT / "examples/channel/periodic.toml",
             ROOT / "examples/cantilever/scene.toml"]
 SCENES = {p: tomllib.loads(p.read_text()) for p in EXAMPLES}

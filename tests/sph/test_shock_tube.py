@@ -6,7 +6,7 @@ import pytest
 
 from quanta_reference.exact import riemann_exact
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "shock_tube"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "shock_tube"
 
 
 @pytest.mark.parametrize("left,right,p_star,u_star", [

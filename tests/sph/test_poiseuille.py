@@ -12,7 +12,7 @@ from quanta_reference.exact import poiseuille_startup, relative_l2
 
 from conftest import load_example
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "poiseuille"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "poiseuille"
 compare = load_example("poiseuille")
 
 

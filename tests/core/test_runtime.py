@@ -85,8 +85,11 @@ def test_plan_prints_stages_steps_and_ratio():
     sim = Simulation(Scene.from_dict(coupled_scene(), registry=REG))
     text = sim.plan.describe()
     names = [f"{s.phase}.{s.name}" for s in sim.plan.stages]
+    # the core's slots around each phase's own, in the phases' order (bpm's contacts, then sph's)
     assert names.index("coupling.spring(water, puck)") < names.index("sph.kick_drift") \
-        < names.index("sph.pair_loop") < names.index("bpm.advance") < names.index("sph.kick")
+        < names.index("bpm.advance") < names.index("sph.pair_loop") < names.index("sph.kick")
+    assert sim.plan.cycle == ("coupling", "predict", "contacts", "boundaries", "neighbours", "density", "eos", "rates",
+                              "correct", "check")
     assert "sub-cycles" in text and "bpm.advance" in text
     steps = "\n".join(sim.describe_steps())
     assert "bpm sub-cycles" in steps and "sph: stable step" in steps

@@ -13,7 +13,7 @@ from quanta import compile as qc
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 SCENES = [
     ("gas_cylinder/body_frame.toml", ["fluid.air.fill.spacing=0.016", "run.end_time=2e-4"]),
     ("lock_exchange/scene.toml", ["fluid.heavy.fill.spacing=0.01", "fluid.light.fill.spacing=0.01",

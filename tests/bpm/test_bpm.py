@@ -11,7 +11,7 @@ from quanta.errors import SceneError
 from quanta.scene import Scene, load_scene
 from quanta.simulation import Simulation
 
-ROOT = Path(__file__).parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "examples" / "cantilever"))
 import compare as cantilever  # noqa: E402
 

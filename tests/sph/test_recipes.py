@@ -10,7 +10,7 @@ from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TG = ROOT / "examples/taylor_green/scene.toml"
 
 

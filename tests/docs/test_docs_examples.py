@@ -8,7 +8,7 @@ from quanta.registry import Registry
 from quanta.scene import Scene
 from quanta.simulation import Simulation
 
-DOCS = Path(__file__).resolve().parents[1] / "docs"
+DOCS = Path(__file__).resolve().parents[2] / "docs"
 
 
 def test_hooks_md_wall_plugin_example_runs(tmp_path, monkeypatch):

@@ -10,7 +10,7 @@ from quanta_bpm.config import BPMTable, GroupConfig, PlatenConfig, SolidConfig
 from quanta_sph.config import FluidConfig, OpenBoundaryConfig, SPHLimits, SPHTable, SPHTimeStep, WallConfig
 from quanta_sph.forces import UniformParams
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
 
 

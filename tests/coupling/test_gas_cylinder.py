@@ -11,7 +11,7 @@ from conftest import load_example
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "gas_cylinder"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "gas_cylinder"
 
 
 def _run(tmp_path_factory, scene):

@@ -17,7 +17,7 @@ from quanta.registry import Registry
 from quanta.scene import Scene
 from quanta.simulation import Simulation
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "third_party_coupling"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "third_party_coupling"
 
 
 @pytest.fixture

@@ -10,7 +10,7 @@ import pytest
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 GAS = [
     ("shock_tube/scene.toml", "fluid.gas.fill.spacing=0.005"),
     ("gas_cylinder/scene.toml", "fluid.air.fill.spacing=0.016"),

@@ -1,7 +1,7 @@
 """quanta plan's run-time estimate from the throughput earlier runs recorded."""
 from types import SimpleNamespace
 
-from quanta import throughput
+from quanta.workflows import throughput
 
 
 def fake_sim(n, names=("sph",)):
