@@ -18,6 +18,7 @@ from quanta.registry import Registry
 from quanta.testing import Suite, check_examples, roles_without_suite
 from quanta_sph.testing import eos as eos_suite
 from quanta_sph.testing import kernels as kernel_suite
+from quanta_sph.testing import pair_terms as pair_term_suite
 
 REG = Registry()
 SUITES = REG.conformance_suites()
@@ -39,6 +40,34 @@ def test_every_registered_role_has_a_conformance_suite():
 def test_conformance_suite(entry, example):
     """The role's public suite, over every registered component and each of its example parameter sets."""
     SUITES[entry.role].check_all(entry.component.from_example(example), registry=REG)
+
+
+def _with_pair_terms():
+    found = []
+    for e in REG.entries():
+        c = e.component.from_example()
+        terms = getattr(c, "pair_terms", None)
+        if terms is not None and terms() and pair_term_suite.applies(c):
+            found.append(e)
+    return found
+
+
+TERMS = _with_pair_terms()
+
+
+def test_every_built_in_kind_of_term_is_judged():
+    """The pair-term suite judges the terms of every slot that has them between fluid particles (a wall model's,
+    acting on wall particles only, are the wall suite's)."""
+    roles = {e.role for e in TERMS}
+    assert {"density", "density_diffusion", "pressure_gradient", "viscosity", "energy", "heat", "velocity_correction",
+            "shifting"} <= roles, roles
+
+
+@pytest.mark.parametrize("entry", TERMS, ids=[f"{e.role}-{e.name}" for e in TERMS])
+def test_pair_term_suite(entry):
+    """The public suite for pair terms (momentum, nothing on a uniform field, translation, a quarter turn) over
+    every registered component that declares pair terms between fluid particles, ours and third parties'."""
+    pair_term_suite.check_all(entry.component.from_example(), registry=REG)
 
 
 # -- a plugin with a role of its own ships the role's suite; the core is not edited --------------
