@@ -2,7 +2,8 @@
 
 A ``rate`` scheme contributes ``rate(m_b, rho_a, rho_b, vr, F)`` to d(rho_a)/dt for each
 neighbour, where ``vr = v_ab . x_ab`` and ``F = (1/r) dW/dr``.  A ``sum`` scheme computes the
-density in its own gather pass before the EOS.
+density in a density pass of its own before the EOS (a :class:`~quanta_sph.terms.GatherPass` of slot
+``density``), as does the Shepard filter of the continuity scheme.
 """
 from __future__ import annotations
 
@@ -12,7 +13,24 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
-from .terms import PairTerm
+from .terms import GatherPass, PairTerm
+
+#: the summation density's term: rho_a = sum_b m_b W_ab over a itself, its fluid and its in-sum wall neighbours
+SUMMATION = PairTerm("density.summation", None, None, adds=(("rho", "m_b * W"),),
+                     on=frozenset({"self", "fluid", "pressure_wall"}), order=10, passname="density_sum")
+#: the Shepard filter's weight: sum_b V_b W_ab over the same particles
+SHEPARD_WEIGHT = PairTerm("density.shepard_weight", None, None, adds=(("nrm", "vol_b * W"),),
+                          on=frozenset({"self", "fluid", "pressure_wall"}), order=11, passname="density_sum")
+
+
+@njit(cache=True)
+def summed(rho):
+    return rho
+
+
+@njit(cache=True)
+def shepard(rho, nrm):
+    return rho / nrm
 
 
 @njit(cache=True)
@@ -47,6 +65,14 @@ class Continuity(RateScheme):
     Params = ContinuityParams
     examples = [{}, {"shepard_every": 5}]
     rate = staticmethod(continuity_rate)
+    shepard = staticmethod(shepard)
+
+    def passes(self) -> list[GatherPass]:
+        """The Shepard filter (with ``shepard_every``): rho_a = sum m_b W_ab / sum V_b W_ab, a density pass."""
+        if not self.params.shepard_every:
+            return []
+        return [GatherPass("density_shepard", type(self), "shepard", sums=("rho", "nrm"),
+                           terms=(SUMMATION, SHEPARD_WEIGHT), fields=(("rho", "density (kg/m^3)"),), slot="density")]
 
 
 @njit(cache=True)
@@ -77,6 +103,11 @@ class Summation(Component):
     name = "summation"
     summary = "summation density rho = sum m_b W_ab"
     kind = "sum"
+    summed = staticmethod(summed)
+
+    def passes(self) -> list[GatherPass]:
+        return [GatherPass("density_sum", type(self), "summed", sums=("rho",), terms=(SUMMATION,),
+                           fields=(("rho", "density (kg/m^3)"),), slot="density")]
 
 
 @njit(parallel=True, cache=True)

@@ -398,3 +398,62 @@ def gather_pass_source(gp, *, energy: bool):
            .replace("{STORE}", "".join(f"            {o}[ia] = {r}\n" for o, r in zip(outs, results)))
            .replace("{EXTRA}", em.signature()))
     return src, em.imports, em.deps, em.extra
+
+
+DENSITY_PASS = '''
+@njit(parallel=True, cache=True)
+def {NAME}(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, rho, m, kind, in_sums, out):
+    """{DOC}: for each fluid particle a, its sums over itself and its fluid and in-sum wall neighbours, then
+    the finish; wall particles keep their {FIELD}."""
+{CELL_LOOP}            if kind[ia] != 0:
+                out[ia] = {FIELD}[ia]
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+            w0 = kernel_W(0.0, {HA})
+{INITS}{SELF}{NEIGHBOURS}{SKIP}{W}{TERMS}            out[ia] = {FINISH}({ARGS})
+'''
+#: the test of a wall neighbour that is not in the sums; written only where some wall model is not (the
+#: indirect load and branch cost 45 % of the summation pass, measured on the cavity)
+SUM_SKIP = """\
+                        kb = kind[ib]
+                        if kb != 0 and in_sums[kb] == 0:
+                            continue
+"""
+#: a density pass's names: of a, of a itself as its own neighbour ("self"), of a neighbour b
+DENSITY_A = {"m_a": "m[ia]", "rho_a": "rho[ia]", "vol_a": "(m[ia] / rho[ia])", "h": "{HA}"}
+DENSITY_SELF = {**DENSITY_A, "m_b": "m[ia]", "rho_b": "rho[ia]", "vol_b": "(m[ia] / rho[ia])", "W": "w0",
+                "r2": "0.0", "r": "0.0", "rx": "0.0", "ry": "0.0"}
+DENSITY_B = {**DENSITY_A, "m_b": "m[ib]", "rho_b": "rho[ib]", "vol_b": "(m[ib] / rho[ib])", "W": "w", "r2": "r2",
+             "r": "math.sqrt(r2)", "rx": "rx", "ry": "ry", "h": "hp"}
+
+
+def density_pass_source(gp, *, skip: bool) -> tuple[str, list, list]:
+    """(source; import lines; classes) of a density scheme's density pass ``gp`` (a :class:`GatherPass` of slot
+    ``density``) named ``gp.name``: its terms on ``self`` give the sums' first values, those on ``fluid`` and
+    ``pressure_wall`` the neighbours' (``skip``: some wall model is not in the sums, so the loop tests each wall
+    neighbour); the finish's result replaces the pass's field."""
+    em = Emitter(False, gp.name)
+    (field, _), = gp.fields
+    sums = {s: f"s_{s}" for s in gp.sums}
+    own = [t for t in ordered(gp.terms) if "self" in t.on]
+    pairs = [t for t in ordered(gp.terms) if {"fluid", "pressure_wall"} & set(t.on)]
+    for t in pairs:
+        if not {"fluid", "pressure_wall"} <= set(t.on):
+            raise ValueError(f"pass {gp.name}: term {t.name} acts on {sorted(t.on)}: a density pass's terms act on "
+                             "fluid and in-sum wall neighbours together")
+        t.check(sums=gp.sums)
+    unknown = [n for n in gp.finish_reads() if n not in sums]
+    if unknown:
+        raise ValueError(f"pass {gp.name}: its finish reads {unknown}, not its sums {gp.sums}")
+    reads_w = any("W" in t.needs() for t in pairs)
+    src = (DENSITY_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{NAME}", gp.name).replace("{FIELD}", field)
+           .replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
+           .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
+           .replace("{SELF}", em.terms(own, dict(DENSITY_SELF), indent=" " * 12, sums=sums))
+           .replace("{SKIP}", SUM_SKIP if skip else "")
+           .replace("{W}", "                        w = kernel_W(math.sqrt(r2), hp)\n" if reads_w else "")
+           .replace("{TERMS}", em.terms(pairs, dict(DENSITY_B), indent=" " * 24, sums=sums))
+           .replace("{FINISH}", em.alias(PairTerm(gp.finish, gp.owner, gp.finish)))
+           .replace("{ARGS}", ", ".join(sums[n] for n in gp.finish_reads())))
+    return src, em.imports, em.deps

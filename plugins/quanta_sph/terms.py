@@ -53,14 +53,17 @@ SUMS = {
     "xsph.x": "XSPH velocity correction of a, x (m/s)", "xsph.y": "the same, y (m/s)",
     "shift.x": "concentration gradient of a, x (1/m), turned into a shift", "shift.y": "the same, y (1/m)",
     "drho": "d(rho_a)/dt (kg/m^3/s)",
+    "rho": "summation density of a (kg/m^3; a density pass)", "nrm": "sum_b V_b W_ab at a, the kernel's partition "
+                                                                   "of unity (-; a density pass)",
 }
 
 #: neighbour classes a term may act on: fluid particles; fluid particles of a's own fluid (a itself fluid);
 #: wall particles that take part in the pressure sums (their density evolves or is extrapolated); every fixed
 #: wall particle; boundary particles carried by another phase's body (their pair accelerations kept apart, the
-#: reaction gathered from the same terms). The density-rate pass also gathers for evolving wall particles a,
-#: from their fluid neighbours ("fluid").
-NEIGHBOURS = ("fluid", "same_fluid", "pressure_wall", "wall", "carried")
+#: reaction gathered from the same terms); a itself ("self": b = a at r = 0, a sum's own contribution, added
+#: first; in a density pass). The density-rate pass also gathers for evolving wall particles a, from their fluid
+#: neighbours ("fluid").
+NEIGHBOURS = ("fluid", "same_fluid", "pressure_wall", "wall", "carried", "self")
 
 @dataclass(frozen=True)
 class PairTerm:
@@ -149,7 +152,12 @@ class GatherPass:
     (an ``@njit`` function of the sums by name, of a's own quantities by their pair names, and of ``prm``, the
     component's parameter row) whose results are stored, one per name, in ``fields``: new per-particle fields (allocated only
     when a scene names the component) that the terms of later passes read as ``<field>_a`` and ``<field>_b``.
-    Wall particles get 0 in these fields. ``fields`` pairs each name with its description and unit."""
+    Wall particles get 0 in these fields. ``fields`` pairs each name with its description and unit.
+
+    ``slot = "density"``: a density pass instead (a density scheme's: summation, the Shepard filter), run in the
+    density slot before the EOS: its one field is an existing one (``rho``) that the finish's result replaces
+    (through a spare array: the pass reads the old values throughout; wall particles keep theirs), and its terms
+    act on ``self``, ``fluid`` and ``pressure_wall`` neighbours (the in-sum walls)."""
 
     name: str
     owner: type
@@ -157,6 +165,7 @@ class GatherPass:
     sums: tuple[str, ...]
     terms: tuple[PairTerm, ...]
     fields: tuple[tuple[str, str], ...]
+    slot: str = "rates"
 
     def finish_reads(self) -> tuple[str, ...]:
         f = getattr(self.owner, self.finish)
@@ -164,6 +173,10 @@ class GatherPass:
 
     def check(self) -> None:
         """Raise ValueError if a field's name is taken (its terms and finish are checked as the pass is written)."""
+        if self.slot not in ("rates", "density"):
+            raise ValueError(f"pass {self.name}: slot {self.slot!r}; choose rates or density")
+        if self.slot == "density":
+            return
         clash = [f for f, _ in self.fields if f in PAIR_NAMES or not f.isidentifier()]
         if clash:
             raise ValueError(f"pass {self.name}: field names {clash} are taken or not identifiers")
@@ -216,10 +229,12 @@ def describe(component) -> str:
     for gp in passes:
         for t in gp.terms:
             row(t, f"{gp.name} (its own)")
-    lines = [DOCS_BEGIN, "", "Pair terms (order of the additions: " +
-             ", ".join(f"`{t.name}` {t.order:g}" for t in terms) + "):", ""] + rows
+    head = ("Pair terms (order of the additions: " + ", ".join(f"`{t.name}` {t.order:g}" for t in terms) + "):"
+            if terms else "Pair terms (of its passes):")
+    lines = [DOCS_BEGIN, "", head, ""] + rows
     for gp in passes:
-        lines += ["", f"Its pass `{gp.name}` (before the accelerations) stores "
+        when = "in the density slot, before the EOS" if gp.slot == "density" else "before the accelerations"
+        lines += ["", f"Its pass `{gp.name}` ({when}) stores "
                       + ", ".join(f"`{f}` ({d})" for f, d in gp.fields) + f" from `{gp.finish}`."]
     return "\n".join(lines + ["", DOCS_END])
 

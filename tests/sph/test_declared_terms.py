@@ -31,7 +31,8 @@ CASES = {
     # the channel below has: left out of the default suite for its compile time; every example passed, docs/design.md)
     "body_frame": ("examples/gas_cylinder/body_frame.toml", ["fluid.air.fill.spacing=0.016"]),
     "channel_xsph": (None, ['sph.velocity_correction={name = "xsph"}', 'wall.bottom.model={name = "free_slip"}',
-                            'wall.top.model={name = "repulsive"}']),
+                            'wall.top.model={name = "repulsive"}',
+                            'sph.density={name = "continuity", shepard_every = 2}']),  # the Shepard filter
 }
 
 
@@ -54,10 +55,17 @@ def _evaluate(ph, module):
     st = ph.store
     kept = {k: st[k].copy() for k in OUTPUTS if k in st}
     ph.loops.module = module
+    dens = {}
+    if ph.density.kind == "sum" or ph.shepard_every:  # the density passes (summation, Shepard filter)
+        rho = st["rho"].copy()
+        ph._density_sum(shepard=ph.density.kind != "sum")
+        dens["rho_pass"] = st["rho"].copy()
+        st["rho"][...] = rho
     if ph.density.kind == "rate":
         ph._density_rate()
     ph._rates()
     out = {k: st[k].copy() for k in kept}
+    out.update(dens)
     for k, v in kept.items():
         st[k][...] = v
     if ph.heat is not None:
