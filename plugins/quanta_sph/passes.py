@@ -130,7 +130,7 @@ def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h,
 COMMON = {"rx": "rx", "ry": "ry", "r2": "r2", "r": "r", "h": "hp", "F": "F", "W": "kernel_W(r, hp)",
           "m_a": "ma", "rho_a": "rhoa", "p_a": "pa", "cs_a": "{CA}", "mu_a": "mua", "m_b": "mb", "rho_b": "rhob",
           "p_b": "p[ib]", "divv_a": "divv_in[ia]", "divv_b": "divv_in[ib]", "mat_a": "mata", "mat_b": "mat[ib]",
-          "vol_a": "(ma / rhoa)", "vol_b": "(mb / rhob)"}
+          "vol_a": "(ma / rhoa)", "vol_b": "(mb / rhob)", "vx_b": "v[ib, 0]", "vy_b": "v[ib, 1]"}
 #: ... and what differs between fluid neighbours, fixed walls and carried boundary particles
 FLUID = {"cs_b": "{CB}", "mu_b": "mu_mat[mat[ib]]", "vx": "vx", "vy": "vy", "vsx": "vx", "vsy": "vy"}
 WALL = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])", "vsx": "(vxa - wvx)",
@@ -315,7 +315,8 @@ DENSITY_NAMES = {"rx": "rx", "ry": "ry", "r2": "r2", "h": "hp", "m_b": "mb", "rh
                  "mat_a": "mata", "mat_b": "mat[ib]",
                  "vr": "((vxa - v[ib, 0]) * rx + (vya - v[ib, 1]) * ry)", "vol_b": "(mb / rhob)",
                  "rho0_a": "rho0a", "c0_a": "ca", "drho_hydro": "(-rho0a * (gx * rx + gy * ry) / (ca * ca))",
-                 "F": "kernel_F(math.sqrt(r2), hp)", "W": "kernel_W(math.sqrt(r2), hp)"}
+                 "F": "kernel_F(math.sqrt(r2), hp)", "W": "kernel_W(math.sqrt(r2), hp)",
+                 "vx_b": "v[ib, 0]", "vy_b": "v[ib, 1]"}
 
 
 def density_rate_source(terms, *, body_force: bool) -> tuple[str, list, list]:
@@ -456,4 +457,73 @@ def density_pass_source(gp, *, skip: bool) -> tuple[str, list, list]:
            .replace("{TERMS}", em.terms(pairs, dict(DENSITY_B), indent=" " * 24, sums=sums))
            .replace("{FINISH}", em.alias(PairTerm(gp.finish, gp.owner, gp.finish)))
            .replace("{ARGS}", ", ".join(sums[n] for n in gp.finish_reads())))
+    return src, em.imports, em.deps
+
+
+WALL_STATE = '''
+@njit(parallel=True, cache=True)
+def wall_extrapolate(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
+                     eos_prm, bf_prm, vt, aw):
+    """The state passes of the extrapolating wall models ({MODELS}): for each of their wall particles a, its sums
+    over its fluid neighbours, then its model's finish: p_w (clamped at the reference pressure where the set's
+    row begins with a clamp flag), rho_w = rho(p_w) and the velocity vt it shows viscous terms."""
+{CELL_LOOP}            ka = kind[ia]
+            if extrap[ka] == 0:
+                continue
+            xa = x[ia, 0]
+            ya = x[ia, 1]
+{GRAVITY}{INITS}{NEIGHBOURS}                        if kind[ib] != 0:
+                            continue
+                        w = kernel_W(math.sqrt(r2), hp)
+{TERMS}{FINISHES}            if ok:
+{ENERGY}                if set_prm[setx[ia]][0] > 0.5:  # clamp: no suction below the reference pressure
+                    pw = max(pw, eos_pressure(eos_prm[mat[ia]][0], {EA}, eos_prm[mat[ia]]))
+                p[ia] = pw
+                rho[ia] = eos_density(pw, {EA}, eos_prm[mat[ia]])
+            vt[ia, 0] = vtx
+            vt[ia, 1] = vty
+'''
+#: a walls pass's names: of the wall particle a, and of its fluid neighbour b
+WALL_A = {"vx_a": "v[ia, 0]", "vy_a": "v[ia, 1]", "gx_a": "gx", "gy_a": "gy", "awx_a": "aw[ia, 0]",
+          "awy_a": "aw[ia, 1]", "prm": "set_prm[setx[ia]]"}
+WALL_B = {"W": "w", "p_b": "p[ib]", "rho_b": "rho[ib]", "rx": "rx", "ry": "ry", "r2": "r2", "h": "hp",
+          "vx_b": "v[ib, 0]", "vy_b": "v[ib, 1]", "m_b": "m[ib]"}
+
+
+def wall_state_source(models, *, gravity: str, energy: bool) -> tuple[str, list, list]:
+    """(source of ``wall_extrapolate``; import lines; classes) from the state passes (slot ``walls``) of the
+    extrapolating wall ``models``, ``[(kind, model), ...]``: one neighbour loop with every sum they declare
+    (each once, in their order), then each kind's finish; ``gravity``: the lines that set gx, gy at a."""
+    em = Emitter(energy, "walls")
+    passes = [(k, m, gp) for k, m in models for gp in m.passes() if gp.slot == "walls"]
+    terms, sums = {}, {}
+    for _, _, gp in passes:
+        for t in gp.terms:
+            t.check(sums=gp.sums)
+            terms.setdefault(t.name, t)
+        for n in gp.sums:
+            sums.setdefault(n, f"s_{n}")
+    names = {**WALL_B, "e_b": "e[ib]" if energy else "0.0"}
+    body = em.terms(ordered(list(terms.values())), names, indent=" " * 24, sums=sums)
+    finishes, energy_lines = [], []
+    for i, (k, m, gp) in enumerate(passes):
+        args = []
+        for n in gp.finish_reads():
+            if n not in sums and n not in WALL_A:
+                raise ValueError(f"wall model {m.name}: its state finish reads {n!r}: neither its sums {gp.sums} "
+                                 f"nor one of {sorted(WALL_A)}")
+            args.append(sums.get(n) or WALL_A[n])
+        call = f"ok, pw, vtx, vty, ew = {em.alias(PairTerm(gp.finish, gp.owner, gp.finish))}({', '.join(args)})\n"
+        if len(passes) == 1:
+            finishes.append("            " + call)
+        else:
+            head = "if" if i == 0 else "elif" if i < len(passes) - 1 else "else"
+            finishes.append(f"            {head}{f' ka == {k}' if head != 'else' else ''}:\n                {call}")
+        if energy and any(f == "e" for f, _ in gp.fields):
+            energy_lines.append(f"                if ka == {k}:\n                    e[ia] = ew\n")
+    src = (WALL_STATE.replace("{CELL_LOOP}", CELL_LOOP).replace("{GRAVITY}", gravity)
+           .replace("{MODELS}", ", ".join(m.name for _, m, _ in passes))
+           .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
+           .replace("{TERMS}", body).replace("{FINISHES}", "".join(finishes))
+           .replace("{ENERGY}", "".join(energy_lines)).replace("{EA}", "e[ia]" if energy else "0.0"))
     return src, em.imports, em.deps

@@ -39,6 +39,7 @@ PAIR_NAMES = {
     "vsx": "v_a minus the velocity b shows viscous terms, x (m/s; a wall: its no-slip or free-slip velocity)",
     "vsy": "the same, y (m/s)",
     "vr": "v_ab . x_ab (m^2/s)",
+    "vx_b": "velocity of b, x (m/s)", "vy_b": "velocity of b, y (m/s)",
     "mat_a": "index of a's fluid (0, 1, ... in the order of the [[fluid]] tables)", "mat_b": "that of b (a wall: its fluid's)",
     "vol_a": "m_a / rho_a, the area of a (m^2 per m)", "vol_b": "m_b / rho_b, the area of b (m^2 per m)",
     "rho0_a": "reference density of a's fluid (kg/m^3)", "c0_a": "reference sound speed of a's fluid (m/s)",
@@ -157,7 +158,15 @@ class GatherPass:
     ``slot = "density"``: a density pass instead (a density scheme's: summation, the Shepard filter), run in the
     density slot before the EOS: its one field is an existing one (``rho``) that the finish's result replaces
     (through a spare array: the pass reads the old values throughout; wall particles keep theirs), and its terms
-    act on ``self``, ``fluid`` and ``pressure_wall`` neighbours (the in-sum walls)."""
+    act on ``self``, ``fluid`` and ``pressure_wall`` neighbours (the in-sum walls).
+
+    ``slot = "walls"``: an extrapolating wall model's state pass, after the EOS: for each of its wall particles
+    a, sums over a's fluid neighbours, then the finish, which returns ``(ok, p_w, vt_x, vt_y, e_w)``: where
+    ``ok``, the pressure p_w (kept at or above the reference pressure where the wall set's parameter row begins
+    with a clamp flag > 0.5) and the density rho(p_w); always the velocity the wall shows viscous terms; with a
+    field ``e`` in ``fields`` and an energy equation, the energy e_w (set before the EOS is applied). The finish
+    reads its sums and ``vx_a``, ``vy_a``, ``gx_a``, ``gy_a`` (the body force at a), ``awx_a``, ``awy_a`` (a's
+    acceleration, carried boundary particles) and ``prm`` (the wall set's row)."""
 
     name: str
     owner: type
@@ -173,9 +182,9 @@ class GatherPass:
 
     def check(self) -> None:
         """Raise ValueError if a field's name is taken (its terms and finish are checked as the pass is written)."""
-        if self.slot not in ("rates", "density"):
-            raise ValueError(f"pass {self.name}: slot {self.slot!r}; choose rates or density")
-        if self.slot == "density":
+        if self.slot not in ("rates", "density", "walls"):
+            raise ValueError(f"pass {self.name}: slot {self.slot!r}; choose rates, density or walls")
+        if self.slot != "rates":
             return
         clash = [f for f, _ in self.fields if f in PAIR_NAMES or not f.isidentifier()]
         if clash:
@@ -233,6 +242,11 @@ def describe(component) -> str:
             if terms else "Pair terms (of its passes):")
     lines = [DOCS_BEGIN, "", head, ""] + rows
     for gp in passes:
+        if gp.slot == "walls":
+            lines += ["", f"Its pass `{gp.name}` (after the EOS, over its wall particles' fluid neighbours) sets the "
+                          "wall particles' p, rho and the velocity they show viscous terms"
+                          + (", and their energy," if gp.fields else "") + f" from `{gp.finish}`."]
+            continue
         when = "in the density slot, before the EOS" if gp.slot == "density" else "before the accelerations"
         lines += ["", f"Its pass `{gp.name}` ({when}) stores "
                       + ", ".join(f"`{f}` ({d})" for f, d in gp.fields) + f" from `{gp.finish}`."]

@@ -27,7 +27,7 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
-from .terms import PairTerm
+from .terms import GatherPass, PairTerm
 
 
 class WallModel(Component):
@@ -40,6 +40,10 @@ class WallModel(Component):
 
     def set_params(self, info: dict) -> np.ndarray:
         return np.zeros(1)
+
+    def passes(self) -> list[GatherPass]:
+        """An extrapolating model's state pass (slot ``walls``: :class:`~quanta_sph.terms.GatherPass`)."""
+        return []
 
     def pair_terms(self) -> list[PairTerm]:
         """Its own pair terms, between a fluid particle and this wall's particles: ``force`` where it has one
@@ -164,6 +168,27 @@ def adami_velocity(vxa, vya, vxb, vyb, nx, ny, d_b, rx, ry, prm):
     return vxb, vyb  # the extrapolated no-slip velocity 2 v_w - <v_f>
 
 
+def _sum(name: str, expr: str, order: float) -> PairTerm:
+    return PairTerm(f"wall.extrapolation.{name}", None, None, adds=((name, expr),), on=frozenset({"fluid"}),
+                    order=order, passname="wall_state")
+
+
+#: the sums a wall particle a of an extrapolating model takes over its fluid neighbours b (Adami 2012)
+EXTRAPOLATION = tuple(_sum(n, e, 10 + i) for i, (n, e) in enumerate((
+    ("w", "W"), ("p", "p_b * W"), ("rx", "rho_b * rx * W"), ("ry", "rho_b * ry * W"), ("vx", "vx_b * W"),
+    ("vy", "vy_b * W"))))
+#: ... and, for boundary particles in a gas, the energy around them
+ENERGY_SUM = _sum("e", "e_b * W", 16)
+
+
+@njit(cache=True)
+def adami_state(w, p, rx, ry, vx, vy, vx_a, vy_a, gx_a, gy_a):
+    """p_w = (sum p_f W + g . sum rho_f r_wf W) / sum W and the no-slip velocity 2 v_w - sum v_f W / sum W."""
+    if w > 0.0:
+        return True, (p + gx_a * rx + gy_a * ry) / w, 2.0 * vx_a - vx / w, 2.0 * vy_a - vy / w, 0.0
+    return False, 0.0, vx_a, vy_a, 0.0
+
+
 class AdamiParams(Params):
     clamp_negative: bool = Field(True, description="keep the wall pressure at or above the EOS reference pressure "
                                                    "(no suction near free surfaces)")
@@ -181,12 +206,29 @@ class AdamiWall(WallModel):
     extrapolates = True
     examples = [{}, {"clamp_negative": False}]
     velocity = staticmethod(adami_velocity)
+    state = staticmethod(adami_state)
 
     def set_params(self, info):
-        return np.array([1.0 if self.params.clamp_negative else 0.0])
+        return np.array([1.0 if self.params.clamp_negative else 0.0])  # the clamp flag first (the walls pass reads it)
+
+    def passes(self) -> list[GatherPass]:
+        return [GatherPass("wall_state", type(self), "state", sums=tuple(t.adds[0][0] for t in EXTRAPOLATION),
+                           terms=EXTRAPOLATION, fields=(), slot="walls")]
 
 
 # ---- boundary particles carried by another phase's bodies (coupling laws) -------------------
+
+
+@njit(cache=True)
+def carried_state(w, p, rx, ry, vx, vy, e, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
+    """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W; the no-slip velocity, or for an inviscid fluid
+    (prm[1] < 0.5) the particle's own; the energy of the gas around it, sum e_f W / sum W."""
+    if w > 0.0:
+        pw = (p + (gx_a - awx_a) * rx + (gy_a - awy_a) * ry) / w
+        if prm[1] < 0.5:
+            return True, pw, vx_a, vy_a, e / w
+        return True, pw, 2.0 * vx_a - vx / w, 2.0 * vy_a - vy / w, e / w
+    return False, 0.0, vx_a, vy_a, 0.0
 
 
 class CarriedParams(Params):
@@ -207,3 +249,9 @@ class CarriedWall(AdamiWall):
     examples = [{}]
     #: its pair force on the fluid goes to a_carried, and its reaction is gathered (not a fixed wall's)
     carried: ClassVar[bool] = True
+    state = staticmethod(carried_state)
+
+    def passes(self) -> list[GatherPass]:
+        return [GatherPass("wall_state", type(self), "state", sums=tuple(t.adds[0][0] for t in EXTRAPOLATION) + ("e",),
+                           terms=EXTRAPOLATION + (ENERGY_SUM,), fields=(("e", "specific internal energy (J/kg)"),),
+                           slot="walls")]

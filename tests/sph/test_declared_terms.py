@@ -61,6 +61,12 @@ def _evaluate(ph, module):
         ph._density_sum(shepard=ph.density.kind != "sum")
         dens["rho_pass"] = st["rho"].copy()
         st["rho"][...] = rho
+    if ph.extrapolating:  # the wall models' state pass: the walls' p, rho, velocity shown (and energy)
+        keep = {k: st[k].copy() for k in ("p", "rho", "v_wall", "e", "m") if k in st}  # (carried: m = rho vol)
+        ph._wall_extrapolate()
+        dens.update({f"wall_{k}": st[k].copy() for k in keep})
+        for k, v in keep.items():
+            st[k][...] = v
     if ph.density.kind == "rate":
         ph._density_rate()
     ph._rates()
