@@ -50,3 +50,26 @@ def test_a_square_drop_becomes_a_circle_with_the_laplace_pressure_jump(installed
     assert abs(f["jump_error"]) < 0.10, f
     assert abs(f["shape"]) < 1.0, f        # a square of this area starts 2.5 spacings beyond the circle
     assert f["spurious"] < 1e-2, f
+
+
+def _compare():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("surface_tension_compare", EXAMPLE / "compare.py")
+    compare = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(compare)
+    return compare
+
+
+def test_the_oscillation_period_is_read_from_the_extrema_whatever_the_decay():
+    """compare.py's measure of the n = 2 period: extrema spaced by half a period, for an exponential and for a
+    faster-than-exponential decay, sampled as oscillation.toml's frames (every 0.02 s)."""
+    import numpy as np
+
+    extrema = _compare().extrema
+    t = np.arange(0.0, 1.6001, 0.02)
+    w, period = 13.85, 2 * np.pi / 13.85
+    for d in (0.06 * np.exp(-2.0 * t) * np.cos(w * t), 0.06 * np.exp(-4.0 * np.sqrt(t)) * np.cos(w * t) + 0.001):
+        te, _, half, _ = extrema(t, d)
+        assert len(te) == 7 and te[0] == 0.0
+        assert abs(2 * half / period - 1) < 0.01, (2 * half, period)
