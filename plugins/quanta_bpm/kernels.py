@@ -177,10 +177,10 @@ def particle_forces(x, v, om, r, fext, mext, order, cell_start, lo, inv_cell, nc
         fm = math.sqrt(fxp * fxp + fyp * fyp)
         fxp, fyp, mp, fm, ktp, krp = _bond_loads(p, fxp, fyp, mext[p], fm, bstart, bidx, bside, state,
                                                  bfx, bfy, bmi, bmj, bknA, bksA, bkr, bai, baj)
-        fxp, fyp, mp, fm, ktp, krp, nc = _contact_loads(p, fxp, fyp, mp, fm, ktp, krp, x, v, om, r, order,
-                                                        cell_start, lo, inv_cell, ncx, ncy, bstart, bidx, bside,
-                                                        bi, bj, state, bond_contact, kn, ks, mu, cj_old, cs_old,
-                                                        cj, cs, dt)
+        fxp, fyp, mp, fm, ktp, krp, nc = _contact_loads(p, (fxp, fyp, mp, fm, ktp, krp), x, v, om, r, order,
+                                                        (cell_start, lo, inv_cell, ncx, ncy),
+                                                        (bstart, bidx, bside, bi, bj, state, bond_contact),
+                                                        (kn, ks, mu, dt), cj_old, cs_old, cj, cs)
         fxp, fyp, fm, ktp = _wall_loads(p, fxp, fyp, fm, ktp, x, v, r, wp, wn, wkn, wzeta, wv, m, fwall)
         if nc > worst:
             worst = nc
@@ -193,7 +193,7 @@ def particle_forces(x, v, om, r, fext, mext, order, cell_start, lo, inv_cell, nc
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _bond_loads(p, fxp, fyp, mp, fm, bstart, bidx, bside, state, bfx, bfy, bmi, bmj, bknA, bksA, bkr, bai, baj):
     """Particle p's intact bonds added to its force, torque and force-magnitude sum; its bond stiffness
     sums (translational, rotational) from zero."""
@@ -219,11 +219,16 @@ def _bond_loads(p, fxp, fyp, mp, fm, bstart, bidx, bside, state, bfx, bfy, bmi, 
     return fxp, fyp, mp, fm, ktp, krp
 
 
-@njit(cache=True)
-def _contact_loads(p, fxp, fyp, mp, fm, ktp, krp, x, v, om, r, order, cell_start, lo, inv_cell, ncx, ncy,
-                   bstart, bidx, bside, bi, bj, state, bond_contact, kn, ks, mu, cj_old, cs_old, cj, cs, dt):
+@njit(cache=True, inline="always")
+def _contact_loads(p, loads, x, v, om, r, order, grid, bonds, law, cj_old, cs_old, cj, cs):
     """Particle p's contacts with other discs (cell search over the 3x3 neighbour cells), added to its
-    loads; its shear history rewritten in row p of ``cj``/``cs``. Also returns its number of contacts."""
+    ``loads`` (fx, fy, torque, force magnitudes, stiffness sums); its shear history rewritten in row p of
+    ``cj``/``cs``. Also returns its number of contacts. ``grid``: the cell list; ``bonds``: the bond
+    arrays (for contact bonds, which replace a contact); ``law``: kn, ks, mu and the step."""
+    fxp, fyp, mp, fm, ktp, krp = loads
+    cell_start, lo, inv_cell, ncx, ncy = grid
+    bstart, bidx, bside, bi, bj, state, bond_contact = bonds
+    kn, ks, mu, dt = law
     K = cj.shape[1]
     nc = 0
     for s in range(K):
@@ -287,7 +292,7 @@ def _contact_loads(p, fxp, fyp, mp, fm, ktp, krp, x, v, om, r, order, cell_start
     return fxp, fyp, mp, fm, ktp, krp, nc
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wall_loads(p, fxp, fyp, fm, ktp, x, v, r, wp, wn, wkn, wzeta, wv, m, fwall):
     """The rigid walls' forces on particle p (frictionless linear springs, with a normal dashpot where
     wzeta > 0) added to its loads and kept in ``fwall[w, p]``."""
