@@ -13,8 +13,8 @@ largest speed over the last frame, against sigma / mu.
 
 The oscillation (oscillation.toml): the drop's deformation D(t) = <x'^2> - <y'^2> over its particles (x', y'
 from its centre), at every frame. Its extrema, each placed by a parabola through the five frames around it, follow
-one another every half period whatever the decay's shape (the drop is released at rest: t = 0 is the first):
-the period is twice the slope of a straight line
+one another every half period (exactly so for an exponential decay; the spread of their times from a straight
+line says how far from it; the drop is released at rest: t = 0 is the first): the period is twice the slope of a straight line
 through their times (least squares), against the 2-D formula's 2 pi / w0, w0^2 = 6 sigma / ((rho_1 + rho_2) R^3),
 R from the drop's area. The decay: the ratio of successive extrema's |D - mean|, as a rate (1/s).
 """

@@ -212,7 +212,14 @@ def generate(kernel, density, eos, viscosity, wall_models, body_force=None, xsph
     if zones:
         source = ZONE_GATHER.replace("{NEIGHBOURS}", NEIGHBOURS) + source
     skip = not all(m.in_pressure for m in wall_models)
-    for gp in reversed([gp for gp in getattr(density, "passes", list)() if gp.slot == "density"]):
+    declared = list(getattr(density, "passes", list)())
+    wanted = ["density_sum"] if getattr(density, "kind", "rate") == "sum" else []
+    wanted += ["density_shepard"] if getattr(density.params, "shepard_every", 0) else []
+    if sorted(gp.name for gp in declared) != sorted(wanted):  # the names the runtime calls
+        raise ValueError(f"density {density.name!r} declares the passes {[gp.name for gp in declared]}; a density scheme "
+                         f"of kind {density.kind!r} declares {wanted or 'none'} (a summation scheme 'density_sum', a "
+                         "filter 'density_shepard')")
+    for gp in reversed(declared):
         dens, more, owners = density_pass_source(gp, skip=skip)
         imports += more
         deps += owners
@@ -253,9 +260,12 @@ def _rates_and_passes(imports, deps, components, extra, wall_models, carried, *,
     ``(source, each pass's extra arguments)``."""
     terms = [t for c in components if c is not None for t in c.pair_terms()]
     own = [p for c in extra for p in c.passes()]
-    if any(p.slot != "rates" for p in own):
-        raise ValueError("a component of a slot of its own declares a density pass: density passes are the density "
-                         "scheme's ([sph] density); declare a pass of slot 'rates'")
+    for c in extra:
+        for p in c.passes():
+            if p.slot != "rates":
+                raise ValueError(f"{c.role} {c.name!r}: its pass {p.name} has slot {p.slot!r}; a component of a slot of "
+                                 "its own declares passes of slot 'rates' (slot 'density' is the density scheme's, "
+                                 "'walls' the wall models')")
     fields = [f for p in own for f, _ in p.fields]
     terms += [t for c in extra for t in c.pair_terms()]
     source, more, owners, rates_extra = rates_source(terms, wall_models, energy=energy, body_force=body_force,

@@ -1,5 +1,7 @@
-"""The SPH passes generated from the pair terms the scene's components declare (:mod:`.terms`): the
-accelerations pass, the density-rate pass and the gather passes components declare for themselves.
+"""The SPH passes generated from the pair terms and passes the scene's components declare (:mod:`.terms`): the
+accelerations pass, the density-rate pass, the gather passes components declare for themselves, the density
+scheme's density passes (summation, Shepard filter: :func:`density_pass_source`) and the extrapolating wall
+models' state pass (:func:`wall_state_source`).
 
 ``rates_source`` writes the body of ``rates`` (one gather loop: for each fluid particle a, its sums over its
 neighbours b, one branch per neighbour class: fluid, each wall model's particles, carried boundary particles)
@@ -434,11 +436,20 @@ def density_pass_source(gp, *, skip: bool) -> tuple[str, list, list]:
     ``density``) named ``gp.name``: its terms on ``self`` give the sums' first values, those on ``fluid`` and
     ``pressure_wall`` the neighbours' (``skip``: some wall model is not in the sums, so the loop tests each wall
     neighbour); the finish's result replaces the pass's field."""
+    gp.check()
+    if gp.slot != "density" or [f for f, _ in gp.fields] != ["rho"]:
+        raise ValueError(f"pass {gp.name} of {gp.owner.__qualname__}: a density pass has slot 'density' and the one "
+                         f"field 'rho' (it has slot {gp.slot!r}, fields {[f for f, _ in gp.fields]})")
     em = Emitter(False, gp.name)
-    (field, _), = gp.fields
+    field = "rho"
     sums = {s: f"s_{s}" for s in gp.sums}
     own = [t for t in ordered(gp.terms) if "self" in t.on]
     pairs = [t for t in ordered(gp.terms) if {"fluid", "pressure_wall"} & set(t.on)]
+    for t in own + pairs:
+        names = DENSITY_SELF if t in own else DENSITY_B
+        missing = sorted(t.needs() - set(names))
+        if missing:
+            raise ValueError(f"pass {gp.name}: term {t.name} reads {missing}; a density pass has {sorted(names)}")
     for t in pairs:
         if not {"fluid", "pressure_wall"} <= set(t.on):
             raise ValueError(f"pass {gp.name}: term {t.name} acts on {sorted(t.on)}: a density pass's terms act on "
@@ -495,12 +506,25 @@ def wall_state_source(models, *, gravity: str, energy: bool) -> tuple[str, list,
     extrapolating wall ``models``, ``[(kind, model), ...]``: one neighbour loop with every sum they declare
     (each once, in their order), then each kind's finish; ``gravity``: the lines that set gx, gy at a."""
     em = Emitter(energy, "walls")
-    passes = [(k, m, gp) for k, m in models for gp in m.passes() if gp.slot == "walls"]
+    passes = []
+    for k, m in models:
+        own = list(m.passes())
+        if len(own) != 1 or own[0].slot != "walls":
+            raise ValueError(f"wall model {m.name!r} extrapolates but declares {len(own)} pass(es) "
+                             f"{[(gp.name, gp.slot) for gp in own]}: an extrapolating wall model declares exactly one "
+                             "GatherPass of slot 'walls' (its sums and the finish that gives p_w and the velocity shown)")
+        own[0].check()
+        passes.append((k, m, own[0]))
     terms, sums = {}, {}
-    for _, _, gp in passes:
+    for _, m, gp in passes:
         for t in gp.terms:
             t.check(sums=gp.sums)
-            terms.setdefault(t.name, t)
+            missing = sorted(t.needs() - set(WALL_B) - {"e_b"})
+            if missing:
+                raise ValueError(f"wall model {m.name!r}: term {t.name} reads {missing}; a walls pass has "
+                                 f"{sorted(set(WALL_B) | {'e_b'})}")
+            if terms.setdefault(t.name, t) != t:
+                raise ValueError(f"wall model {m.name!r}: its term {t.name} differs from another model's of that name")
         for n in gp.sums:
             sums.setdefault(n, f"s_{n}")
     names = {**WALL_B, "e_b": "e[ib]" if energy else "0.0"}

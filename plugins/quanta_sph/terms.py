@@ -126,6 +126,9 @@ class PairTerm:
                              f"but the declaration {'gives no' if self.prm is None else 'gives a'} parameter row")
         if not self.on or not set(self.on) <= set(NEIGHBOURS):
             raise ValueError(f"pair term {self.name}: acts on {sorted(self.on)}; choose among {NEIGHBOURS}")
+        if "self" in self.on and self.passname != "density_sum":
+            raise ValueError(f"pair term {self.name}: acts on 'self', which only a density pass's terms may "
+                             "(passname 'density_sum')")
 
 
 _NAME = re.compile(r"(?<![.\w])[A-Za-z_]\w*")

@@ -15,7 +15,9 @@ A wall component declares
   (``info``: spacing, c0, rho0 of the fluid it bounds, h);
 * ``extrapolates``: instead of evolving, the wall particles' pressure, density and velocity
   are extrapolated from their fluid neighbours every step (then ``velocity`` receives the
-  extrapolated velocity as the wall particle's).
+  extrapolated velocity as the wall particle's); such a model declares how in ``passes()``:
+  exactly one :class:`~quanta_sph.terms.GatherPass` of slot ``walls`` (its sums and its finish;
+  Adami's and the carried particles' below), and its parameter row begins with its clamp flag.
 """
 from __future__ import annotations
 

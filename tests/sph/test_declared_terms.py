@@ -93,3 +93,27 @@ def test_declared_terms_give_the_template_loops_bits(case, tmp_path):
     assert np.abs(new["a"]).max() > 0.0
     differ = {k: float(np.abs(old[k] - new[k]).max()) for k in old if not np.array_equal(old[k], new[k])}
     assert not differ, differ
+
+
+def test_declared_passes_that_do_not_fit_are_refused_by_name():
+    """An extrapolating wall model without its walls pass, a density pass that does not write rho, a term on
+    'self' outside a density pass: each refused with a message naming it (not a generated module that fails)."""
+    from quanta_sph.density import SUMMATION, Summation
+    from quanta_sph.passes import density_pass_source, wall_state_source
+    from quanta_sph.terms import GatherPass, PairTerm
+    from quanta_sph.walls import AdamiWall
+
+    class Bare(AdamiWall):
+        name = "bare_test"
+
+        def passes(self):
+            return []
+
+    with pytest.raises(ValueError, match=r"'bare_test' extrapolates but declares 0 pass"):
+        wall_state_source([(1, Bare.from_example())], gravity="", energy=False)
+    wrong = GatherPass("density_sum", Summation, "summed", sums=("rho",), terms=(SUMMATION,),
+                       fields=(("h", "smoothing length"),), slot="density")
+    with pytest.raises(ValueError, match=r"the one field 'rho'"):
+        density_pass_source(wrong, skip=False)
+    with pytest.raises(ValueError, match=r"acts on 'self', which only a density pass"):
+        PairTerm("t.self", None, None, adds=(("acc.x", "W"),), on=frozenset({"self"})).check()

@@ -61,15 +61,21 @@ def _compare():
     return compare
 
 
-def test_the_oscillation_period_is_read_from_the_extrema_whatever_the_decay():
-    """compare.py's measure of the n = 2 period: extrema spaced by half a period, for an exponential and for a
-    faster-than-exponential decay, sampled as oscillation.toml's frames (every 0.02 s)."""
+def test_the_oscillation_period_is_read_from_the_extrema():
+    """compare.py's measure of the n = 2 period: a damped oscillation released at rest (zero slope at t = 0, as
+    the drop), sampled as oscillation.toml's frames (every 0.02 s), gives its period within 0.2 %; and a
+    signal whose extrema are not evenly spaced says so in its spread."""
     import numpy as np
 
     extrema = _compare().extrema
     t = np.arange(0.0, 1.6001, 0.02)
-    w, period = 13.85, 2 * np.pi / 13.85
-    for d in (0.06 * np.exp(-2.0 * t) * np.cos(w * t), 0.06 * np.exp(-4.0 * np.sqrt(t)) * np.cos(w * t) + 0.001):
-        te, _, half, _ = extrema(t, d)
-        assert len(te) == 7 and te[0] == 0.0
-        assert abs(2 * half / period - 1) < 0.01, (2 * half, period)
+    w = 13.85
+    for g in (0.5, 2.0, 4.0):
+        wd = np.sqrt(w * w - g * g)
+        d = 0.06 * np.exp(-g * t) * (np.cos(wd * t) + g / wd * np.sin(wd * t))  # at rest at t = 0
+        te, _, half, spread = extrema(t, d)
+        assert len(te) == 7
+        assert abs(2 * half / (2 * np.pi / wd) - 1) < 0.002, (g, 2 * half, 2 * np.pi / wd)
+        assert spread < 0.005
+    chirp = 0.06 * np.cos(w * t * (1 + 0.05 * t))  # the frequency drifts by 8 % over the run
+    assert extrema(t, chirp)[3] > 0.02
