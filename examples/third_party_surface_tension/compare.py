@@ -116,15 +116,20 @@ def oscillation(path) -> dict:
 
 
 def oscillations(out: Path, spacings=(1 / 60, 0.0125, 1 / 120)) -> list[dict]:
+    return _at_spacings("oscillation.toml", oscillation, out, spacings)
+
+
+def _at_spacings(scene: str, measure, out: Path, spacings) -> list[dict]:
+    """Run ``scene`` of this folder at each spacing (both fluids) into ``out``; ``measure`` of each run, with its
+    spacing and wall time."""
     out.mkdir(exist_ok=True)
     rows = []
     for dx in spacings:
-        h5 = out / f"oscillation_{dx:.5f}.h5"
+        h5 = out / f"{Path(scene).stem}_{dx:.5f}.h5"
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "quanta.cli", "run", str(HERE / "oscillation.toml"), "-o", str(h5),
-                        "--force", "--set", f"fluid.outer.fill.spacing={dx}", "--set", f"fluid.drop.fill.spacing={dx}"],
-                       check=True)
-        rows.append({**oscillation(h5), "wall": time.perf_counter() - t0})
+        subprocess.run([sys.executable, "-m", "quanta.cli", "run", str(HERE / scene), "-o", str(h5), "--force",
+                        "--set", f"fluid.outer.fill.spacing={dx}", "--set", f"fluid.drop.fill.spacing={dx}"], check=True)
+        rows.append({**measure(h5), "dx": dx, "wall": time.perf_counter() - t0})
     return rows
 
 
@@ -155,15 +160,7 @@ def print_oscillations(rows, plot: Path | None = None) -> None:
 
 
 def resolutions(out: Path, spacings=(0.025, 0.0125, 1 / 120)) -> list[dict]:
-    out.mkdir(exist_ok=True)
-    rows = []
-    for dx in spacings:
-        h5 = out / f"drop_{dx:.5f}.h5"
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "quanta.cli", "run", str(HERE / "drop.toml"), "-o", str(h5), "--force",
-                        "--set", f"fluid.outer.fill.spacing={dx}", "--set", f"fluid.drop.fill.spacing={dx}"], check=True)
-        rows.append({**figures(h5), "dx": dx, "wall": time.perf_counter() - t0})
-    return rows
+    return _at_spacings("drop.toml", figures, out, spacings)
 
 
 def main(argv=None) -> int:

@@ -166,6 +166,10 @@ class Emitter:
     def row(self, term: PairTerm) -> str:
         return self.argument("prm", term.owner) if term.prm == "own" else term.prm
 
+    def finish(self, gp) -> str:
+        """The generated module's name of a pass's ``finish`` function."""
+        return self.alias(PairTerm(gp.finish, gp.owner, gp.finish))
+
     def signature(self) -> str:
         return "".join(f", {self.argument(k, key)}" for k, key in self.extra)
 
@@ -211,6 +215,11 @@ class Emitter:
                 else:
                     out.append(f"{indent}{sums[s]} += {value}\n")
         return "".join(out)
+
+
+def zeroed(sums: dict) -> str:
+    """The lines that start a particle's sums (their loop locals, ``sums``' values) at zero."""
+    return "".join(f"            {v} = 0.0\n" for v in sums.values())
 
 
 class _FieldRef:
@@ -382,7 +391,7 @@ def gather_pass_source(gp, *, energy: bool):
         t.check({n for u in terms for n in u.returns}, sums=gp.sums)
         terms.append(t)
     body = em.terms(terms, dict(names), indent=" " * 24, sums=sums)
-    finish = em.alias(PairTerm(gp.finish, gp.owner, gp.finish))
+    finish = em.finish(gp)
     at_a = {**FINISH_NAMES, "e_a": "e[ia]" if energy else "0.0"}
     unknown = [n for n in gp.finish_reads() if n not in sums and n not in at_a and n != "prm"]
     if unknown:
@@ -395,7 +404,7 @@ def gather_pass_source(gp, *, energy: bool):
     src = (GATHER_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{A_LOADS}", A_LOADS).replace("{NAME}", gp.name)
            .replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
            .replace("{ZERO}", "".join(f"                {o}[ia] = 0.0\n" for o in outs))
-           .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
+           .replace("{INITS}", zeroed(sums))
            .replace("{TERMS}", body).replace("{RESULTS}", ", ".join(results))
            .replace("{FINISH}", finish).replace("{ARGS}", args)
            .replace("{STORE}", "".join(f"            {o}[ia] = {r}\n" for o, r in zip(outs, results)))
@@ -461,12 +470,12 @@ def density_pass_source(gp, *, skip: bool) -> tuple[str, list, list]:
     reads_w = any("W" in t.needs() for t in pairs)
     src = (DENSITY_PASS.replace("{CELL_LOOP}", CELL_LOOP).replace("{NAME}", gp.name).replace("{FIELD}", field)
            .replace("{DOC}", f"{gp.owner.__qualname__}: {gp.name}")
-           .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
+           .replace("{INITS}", zeroed(sums))
            .replace("{SELF}", em.terms(own, dict(DENSITY_SELF), indent=" " * 12, sums=sums))
            .replace("{SKIP}", SUM_SKIP if skip else "")
            .replace("{W}", "                        w = kernel_W(math.sqrt(r2), hp)\n" if reads_w else "")
            .replace("{TERMS}", em.terms(pairs, dict(DENSITY_B), indent=" " * 24, sums=sums))
-           .replace("{FINISH}", em.alias(PairTerm(gp.finish, gp.owner, gp.finish)))
+           .replace("{FINISH}", em.finish(gp))
            .replace("{ARGS}", ", ".join(sums[n] for n in gp.finish_reads())))
     return src, em.imports, em.deps
 
@@ -537,7 +546,7 @@ def wall_state_source(models, *, gravity: str, energy: bool) -> tuple[str, list,
                 raise ValueError(f"wall model {m.name}: its state finish reads {n!r}: neither its sums {gp.sums} "
                                  f"nor one of {sorted(WALL_A)}")
             args.append(sums.get(n) or WALL_A[n])
-        call = f"ok, pw, vtx, vty, ew = {em.alias(PairTerm(gp.finish, gp.owner, gp.finish))}({', '.join(args)})\n"
+        call = f"ok, pw, vtx, vty, ew = {em.finish(gp)}({', '.join(args)})\n"
         if len(passes) == 1:
             finishes.append("            " + call)
         else:
@@ -547,7 +556,7 @@ def wall_state_source(models, *, gravity: str, energy: bool) -> tuple[str, list,
             energy_lines.append(f"                if ka == {k}:\n                    e[ia] = ew\n")
     src = (WALL_STATE.replace("{CELL_LOOP}", CELL_LOOP).replace("{GRAVITY}", gravity)
            .replace("{MODELS}", ", ".join(m.name for _, m, _ in passes))
-           .replace("{INITS}", "".join(f"            {v} = 0.0\n" for v in sums.values()))
+           .replace("{INITS}", zeroed(sums))
            .replace("{TERMS}", body).replace("{FINISHES}", "".join(finishes))
            .replace("{ENERGY}", "".join(energy_lines)).replace("{EA}", "e[ia]" if energy else "0.0"))
     return src, em.imports, em.deps

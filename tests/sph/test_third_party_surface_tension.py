@@ -34,8 +34,6 @@ def test_the_package_registers_its_term_and_passes_the_public_pair_term_suite(in
 
 
 def test_a_square_drop_becomes_a_circle_with_the_laplace_pressure_jump(installed, tmp_path):
-    import importlib.util
-
     from quanta.scene import load_scene
     from quanta.simulation import Simulation
 
@@ -43,10 +41,7 @@ def test_a_square_drop_becomes_a_circle_with_the_laplace_pressure_jump(installed
     Simulation(load_scene(EXAMPLE / "drop.toml", overrides=[
         "fluid.outer.fill.spacing=0.025", "fluid.drop.fill.spacing=0.025", "run.end_time=1.5",
         "run.threads=1"])).run(output=out)
-    spec = importlib.util.spec_from_file_location("surface_tension_compare", EXAMPLE / "compare.py")
-    compare = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(compare)
-    f = compare.figures(out)
+    f = _compare().figures(out)
     assert abs(f["jump_error"]) < 0.10, f
     assert abs(f["shape"]) < 1.0, f        # a square of this area starts 2.5 spacings beyond the circle
     assert f["spurious"] < 1e-2, f

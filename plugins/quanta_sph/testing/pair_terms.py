@@ -141,15 +141,6 @@ def evaluate(component, registry, state=None, with_term=True, two=True) -> dict:
     return got
 
 
-def accelerations(component, registry, positions=None, with_term=True, two=True):
-    """(positions, accelerations, masses) by particle id of the box (:func:`evaluate`; kept for plugins that
-    call it)."""
-    base = evaluate(component, registry, with_term=False, two=two) if positions is not None else None
-    state = None if base is None else {**base, "x": positions}
-    got = evaluate(component, registry, state, with_term, two)
-    return got["x"], got["a"], got["m"]
-
-
 def _jittered(component, registry, two=True) -> dict:
     s0 = evaluate(component, registry, with_term=False, two=two)
     rng = np.random.default_rng(7)
