@@ -30,6 +30,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -52,16 +53,15 @@ LONG = ["domain.box=[[-0.04, 2.04], [-0.04, 1.04]]", "fluid.air.fill.rectangle=[
         "run.output_times=[6.17e-4, 1.233e-3, 1.85e-3]"]          # frames at 2.25, 4.5 and 6.75 D of travel
 LONG_WINDOW = (4.5 * D / V, 6.5 * D / V)   # s: the bow shock's stand-off within about 15 % of its steady value,
                                            # its front still 0.35 m (3 stand-offs) from the far wall
-EXPECTED, BAND = 1.40, (1.35, 1.45)     # trend of Gowen & Perkins at M = 2-2.5 (unverified in the reference)
+#: NACA TN 2960 at the paper's M 2.12, interpolated between the reading means at M 1.96 (1.441) and 2.90 (1.341):
+#: the csv's interpolated row; the band is those two means
+EXPECTED, BAND = 1.425, (1.341, 1.441)
 
 
 def newtonian(mach: float) -> float:
-    """Modified-Newtonian forebody C_d at ``mach`` from the reference table (a lower bound)."""
-    rows = [r for r in csv.DictReader(line for line in open(HERE / "cylinder_supersonic_drag.csv")
-                                      if not line.startswith("#")) if "Newtonian" in r["source"]]
-    m = np.array([float(r["Mach"]) for r in rows])
-    cd = np.array([float(r["Cd"]) for r in rows])
-    return float(np.interp(mach, m, cd))
+    """Modified-Newtonian forebody C_d (a lower bound: no base drag): Cp = Cp_pitot cos^2 over the front half,
+    integrated on the diameter, 2/3 Cp_pitot."""
+    return 2.0 / 3.0 * pitot_cp(mach)
 
 
 def window(run):
@@ -151,7 +151,7 @@ def report(run_file) -> bool:
     if not math.isfinite(cd):
         print("  the run ends before the window: no C_d")
         return False
-    print(f"  C_d = {cd:.3f} over the window; measured trend {EXPECTED:.2f} ({BAND[0]:.2f}-{BAND[1]:.2f}): "
+    print(f"  C_d = {cd:.3f} over the window; NACA TN 2960 interpolated to M 2.12: {EXPECTED:.3f} (band {BAND[0]:.3f}-{BAND[1]:.3f}): "
           f"{cd / EXPECTED - 1:+.1%}; modified-Newtonian forebody (lower bound) {newtonian(MACH):.3f}")
     for travel, s in stand_off(run_file):
         print(f"  after {travel:.2f} D of travel: bow-shock stand-off {s:.3f} R (steady, Billig 1967: "
@@ -184,7 +184,7 @@ def plot(run_files, out_png):
         ax.plot(tm[:n].reshape(-1, k).mean(axis=1) * 1e3, cd_t[:n].reshape(-1, k).mean(axis=1), label=label)
     w = window(first)
     ax.axvspan(w[0] * 1e3, w[1] * 1e3, color="0.9", label=f"window: {w[0] * V / D:g}-{w[1] * V / D:g} D of travel")
-    ax.axhspan(*BAND, color="tab:green", alpha=0.2, label=f"measured trend at M = 2-2.5 ({BAND[0]}-{BAND[1]})")
+    ax.axhspan(*BAND, color="tab:green", alpha=0.2, label=f"NACA TN 2960 at M 1.96-2.90 ({BAND[0]}-{BAND[1]})")
     ax.axhline(newtonian(MACH), color="tab:gray", ls="--", label="modified Newtonian forebody (lower bound)")
     ax.set_xlabel("t (ms)")
     ax.set_ylabel("C_d")
@@ -234,75 +234,320 @@ def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False):
     return done
 
 
-BODY_FRAME = HERE / "body_frame.toml"
-BODY_WINDOW = (2.0e-3, 3.5e-3)   # s: 7.3 to 12.8 D/U after the impulsive start (C_d steady to 1 % from about 6 D/U)
+# ---- the fixed disc in a supersonic stream (body_frame.toml), at any Mach number -----------------------------
+
+MACHS = (1.48, 1.98, 2.90)
+#: the averaging window, in D/U after the impulsive start: the drag and the stand-off are steady there at every
+#: Mach number of MACHS (the bow shock of M 1.48 stands off 3.3 R and takes longest); the run ends at its end
+BODY_WINDOW_DU = (12.0, 24.0)
+WAKE_CUT = 2.25            # D behind the disc's centre: the downstream cut of the momentum balance
 
 
-def body_frame_drag(run_file):
-    """C_d over BODY_WINDOW from the exact impulse of the coupling force (drag along +x)."""
-    import quanta
-
-    run = quanta.load(run_file)
-    t, j = np.asarray(run.history["time"]), np.asarray(run.history["disc.coupling_impulse_x"])
-    return _impulse_cd(t, j, BODY_WINDOW)
+def speed(mach: float) -> float:
+    """The free-stream speed (m/s) of Mach ``mach`` in the scene's air (101 325 Pa, 1.2 kg/m^3)."""
+    return mach * C
 
 
-def body_frame_stand_off(run_file):
-    """(t, stand-off / R) per frame of the fixed disc (body_frame.toml)."""
-    return _stand_off(run_file, -1)
+def mach_overrides(mach: float) -> list[str]:
+    """The ``--set`` overrides that run body_frame.toml at Mach ``mach``: the gas's and the inlet's velocity, the
+    end time (BODY_WINDOW_DU's end) and the history's C_d column."""
+    u = speed(mach)
+    return [f"fluid.air.velocity=[{u!r}, 0.0]", f"open_boundary.inlet.model.velocity=[{u!r}, 0.0]",
+            f"run.end_time={BODY_WINDOW_DU[1] * D / u!r}",
+            f'run.history_expressions={{cd = "disc.coupling_fx / (0.5 * {RHO} * {u!r}**2 * {D})"}}']
 
 
-def body_frame(run_files, outdir: Path):
+def measured(mach: float, tol: float = 0.05):
+    """(mean, lowest, highest, readings) of the verified NACA TN 2960 C_d readings within ``tol`` of ``mach``."""
+    rows = [r for r in csv.DictReader(line for line in open(HERE / "cylinder_supersonic_drag.csv")
+                                      if not line.startswith("#"))
+            if r["status"].startswith("verified") and abs(float(r["Mach"]) - mach) <= tol]
+    if not rows:
+        raise ValueError(f"no verified NACA TN 2960 reading within {tol} of Mach {mach}")
+    cd = np.array([float(r["Cd"]) for r in rows])
+    return float(cd.mean()), float(cd.min()), float(cd.max()), len(cd)
+
+
+def measured_cp():
+    """(theta in degrees, Cp faired, Cp symbols) at M 1.98 (NACA TN 2960 fig. 5(c))."""
+    a = np.loadtxt(HERE / "cylinder_supersonic_cp_M1.98.csv", delimiter=",", comments="#", skiprows=1 + sum(
+        1 for line in open(HERE / "cylinder_supersonic_cp_M1.98.csv") if line.startswith("#")) - sum(
+        1 for line in open(HERE / "cylinder_supersonic_cp_M1.98.csv") if line.startswith("#")))
+    return a[:, 0], a[:, 1], a[:, 2]
+
+
+def normal_shock_density_ratio(mach: float) -> float:
+    return (GAMMA + 1) * mach**2 / ((GAMMA - 1) * mach**2 + 2)
+
+
+def pitot_cp(mach: float) -> float:
+    """Rayleigh's pitot formula: Cp at the stagnation point behind a normal shock."""
+    m2 = mach**2
+    p02 = ((GAMMA + 1) ** 2 * m2 / (4 * GAMMA * m2 - 2 * (GAMMA - 1))) ** (GAMMA / (GAMMA - 1)) \
+        * (1 - GAMMA + 2 * GAMMA * m2) / (GAMMA + 1)
+    return (p02 - 1) / (0.5 * GAMMA * m2)
+
+
+class Stream:
+    """A run of body_frame.toml: its free stream (from the first frame), window, frames in the window."""
+
+    def __init__(self, run_file):
+        import quanta
+
+        self.file = str(run_file)
+        self.run = quanta.load(run_file)
+        air = self.run.frame(0)["air"]
+        self.u = float(np.median(air["v"][:, 0]))
+        self.mach = self.u / C
+        self.q = 0.5 * RHO * self.u**2            # Pa
+        self.dx = float(np.sqrt(air["m"][0] / RHO))
+        self.window = tuple(w * D / self.u for w in BODY_WINDOW_DU)
+        self.frames = [i for i, t in enumerate(self.run.times) if t >= self.window[0] * (1 - 1e-9)]
+        h = self.run.history
+        self.t, self.j = np.asarray(h["time"]), np.asarray(h["disc.coupling_impulse_x"])
+
+    def cd(self, a=None, b=None) -> float:
+        """C_d of the coupling force over [a, b] (s; default the window), from its exact impulse."""
+        a, b = (self.window if a is None else (a, b))
+        if self.t[-1] < b * (1 - 1e-9):
+            return float("nan")
+        j0, j1 = np.interp([a, b], self.t, self.j)
+        return float((j1 - j0) / (b - a) / (self.q * D))
+
+    def thirds(self):
+        """C_d over the second and the last third of the window (their difference: how steady it is)."""
+        a, b = self.window
+        s = (b - a) / 3
+        return self.cd(a + s, a + 2 * s), self.cd(a + 2 * s, b)
+
+    def cd_history(self, per=0.5):
+        """(t in D/U, C_d over successive intervals of ``per`` D/U)."""
+        edges = np.arange(0.0, self.t[-1] + 1e-12, per * D / self.u)
+        jj = np.interp(edges, self.t, self.j)
+        return 0.5 * (edges[1:] + edges[:-1]) * self.u / D, np.diff(jj) / np.diff(edges) / (self.q * D)
+
+    def stand_off(self):
+        """(t, stand-off / R) per frame after t = 0: the gas particle farthest upstream of the disc within dx of
+        its axis whose density is above half way to the normal shock's."""
+        thr = RHO * (1 + 0.5 * (normal_shock_density_ratio(self.mach) - 1))
+        rows = []
+        for i in range(1, len(self.run)):
+            fr = self.run.frame(i)
+            c = fr["disc"]["x"][0]
+            x, rho = fr["air"]["x"], fr["air"]["rho"]
+            up = (np.abs(x[:, 1] - c[1]) < self.dx) & (x[:, 0] < c[0]) & (rho > thr)
+            if up.any():
+                rows.append((self.run.times[i], (c[0] - float(x[up, 0].min()) - R) / R))
+        return rows
+
+    def steady_stand_off(self):
+        """(mean, min, max) of the stand-off / R over the window's frames."""
+        s = [v for t, v in self.stand_off() if t >= self.window[0] * (1 - 1e-9)]
+        return float(np.mean(s)), float(min(s)), float(max(s))
+
+    def wall_cp(self, step_deg=2.5):
+        """(theta in degrees from the front stagnation point, Cp) on the rim r = R, from the gas alone: at each
+        point a kernel-weighted linear fit (moving least squares, the gas particles within 2h) of the gas
+        pressure, evaluated at the point; both halves and the window's frames averaged."""
+        from scipy.spatial import cKDTree
+
+        th = np.radians(np.arange(0.0, 180.0 + 1e-9, step_deg))
+        acc = []
+        for i in self.frames:
+            fr = self.run.frame(i)
+            c, air = fr["disc"]["x"][0], fr["air"]
+            tree = cKDTree(air["x"])
+            for side in (1.0, -1.0):
+                pts = c + R * np.column_stack([-np.cos(th), side * np.sin(th)])
+                acc.append([_mls_value(air, xw, nb) for xw, nb in
+                            zip(pts, tree.query_ball_point(pts, 2.0 * float(air["h"].max())))])
+        return np.degrees(th), (np.mean(acc, axis=0) - P) / self.q
+
+    def wall_cd(self, step_deg=2.5):
+        """(front, rear) C_d of the gas's wall pressure, integrated: int Cp cos(theta) dtheta over each half
+        (the gas is inviscid: its only viscous stress is artificial, see the README)."""
+        deg, cp = self.wall_cp(step_deg)
+        th, f = np.radians(deg), cp * np.cos(np.radians(deg))
+        half = th <= 0.5 * np.pi + 1e-9
+        back = th >= 0.5 * np.pi - 1e-9
+        return float(np.trapezoid(f[half], th[half])), float(np.trapezoid(f[back], th[back]))
+
+    def momentum_cd(self, cut=WAKE_CUT):
+        """C_d from the gas's momentum balance on the strip between the inlet's free stream and a cut ``cut`` D
+        behind the disc (top and bottom periodic: nothing crosses them): F = int (p + rho u^2) dy upstream
+        minus the same at the cut minus the rate of change of the strip's x momentum, each flux from the
+        particles in a slab 2 dx wide about its line, averaged over the window's frames."""
+        fin, fout, mom, times = [], [], [], []
+        for i in self.frames:
+            fr = self.run.frame(i)
+            c, air = fr["disc"]["x"][0], fr["air"]
+            x0 = c[0] - R - (billig(self.mach) + 1.0) * R - 4 * self.dx   # ahead of the bow shock
+            x1 = c[0] + cut * D
+            fin.append(_slab_flux(air, x0, 2 * self.dx))
+            fout.append(_slab_flux(air, x1, 2 * self.dx))
+            inside = (air["x"][:, 0] > x0) & (air["x"][:, 0] < x1)
+            mom.append(float(np.sum(air["m"][inside] * air["v"][inside, 0])))
+            times.append(self.run.times[i])
+        rate = (mom[-1] - mom[0]) / (times[-1] - times[0])
+        return float((np.mean(fin) - np.mean(fout) - rate) / (self.q * D))
+
+
+def _mls_value(air, xw, nb):
+    """The weighted linear least-squares fit p = a + g . (x - xw) of the gas pressure about ``xw`` (Wendland C2
+    weights of each neighbour's own h); returns a."""
+    nb = np.asarray(nb, dtype=int)
+    d = air["x"][nb] - xw
+    q = np.hypot(d[:, 0], d[:, 1]) / air["h"][nb]
+    w = np.where(q < 2.0, (1 - 0.5 * q) ** 4 * (2 * q + 1) / air["h"][nb] ** 2, 0.0)
+    k = w > 0
+    sw = np.sqrt(w[k])
+    a = np.column_stack([np.ones(k.sum()), d[k]]) * sw[:, None]
+    return float(np.linalg.lstsq(a, air["p"][nb][k] * sw, rcond=None)[0][0])
+
+
+def _slab_flux(air, x, width):
+    """int (p + rho u^2) dy over the strip's height at line x, from the particles within width / 2 of it: each
+    carries its area m / rho, so the sum over the slab divided by its width is the line integral."""
+    s = np.abs(air["x"][:, 0] - x) < 0.5 * width
+    area = air["m"][s] / air["rho"][s]
+    return float(np.sum((air["p"][s] + air["rho"][s] * air["v"][s, 0] ** 2) * area) / width)
+
+
+def measured_cp():
+    """(theta in degrees, Cp faired, Cp symbols) at M 1.98 (NACA TN 2960 fig. 5(c))."""
+    rows = list(csv.DictReader(line for line in open(HERE / "cylinder_supersonic_cp_M1.98.csv")
+                               if not line.startswith("#")))
+    return tuple(np.array([float(r[k]) for r in rows]) for k in ("theta_deg", "p_faired", "p_symbols"))
+
+
+def run_time(run_file) -> float:
+    """The run's wall time (s), from the last line of its log that states it (nan if none does)."""
+    log = Path(f"{run_file}.log")
+    found = re.findall(r"([0-9.]+) s wall", log.read_text()) if log.exists() else []
+    return float(found[-1]) if found else float("nan")
+
+
+def cp_rms(stream: Stream) -> tuple[float, float]:
+    """RMS of the run's wall Cp minus the measured one at M 1.98 over the file's angles 0-90 degrees
+    (faired curve, symbols)."""
+    deg, cp = stream.wall_cp()
+    th, faired, symbols = measured_cp()
+    front = th <= 90.0
+    ours = np.interp(th[front], deg, cp)
+    return (float(np.sqrt(np.mean((ours - faired[front]) ** 2))),
+            float(np.sqrt(np.mean((ours - symbols[front]) ** 2))))
+
+
+def stream_figures(run_file) -> dict:
+    """Every figure of a body-frame run (the closing table's columns)."""
+    s = Stream(run_file)
+    mean, lo, hi, n = measured(s.mach)
+    cd = s.cd()
+    second, last = s.thirds()
+    so, so_lo, so_hi = s.steady_stand_off()
+    front, rear = s.wall_cd()
+    out = {"file": s.file, "mach": s.mach, "dx": s.dx, "wall": run_time(run_file), "cd": cd,
+           "error": cd / mean - 1, "measured": (mean, lo, hi, n), "thirds": (second, last),
+           "steady": last / second - 1, "stand_off": (so, so_lo, so_hi), "billig": billig(s.mach),
+           "wall_pressure": front + rear, "wall_front": front, "wall_rear": rear, "momentum": s.momentum_cd()}
+    if abs(s.mach - 1.98) < 0.02:
+        out["cp_rms"] = cp_rms(s)
+    return out
+
+
+def report_stream(f: dict) -> None:
+    mean, lo, hi, n = f["measured"]
+    print(f"{f['file']}: Mach {f['mach']:.3f}, dx {f['dx'] * 1e3:g} mm, {f['wall']:.0f} s wall")
+    print(f"  C_d {f['cd']:.4f} (coupling force, {BODY_WINDOW_DU[0]:g}-{BODY_WINDOW_DU[1]:g} D/U): {f['error']:+.2%} from "
+          f"NACA TN 2960's {mean:.3f} (mean of {n} readings, {lo:.3f}-{hi:.3f}); second and last third of the window "
+          f"{f['thirds'][0]:.4f} / {f['thirds'][1]:.4f} ({f['steady']:+.2%})")
+    print(f"  the same force from the gas: momentum balance {f['momentum']:.4f} ({f['momentum'] / f['cd'] - 1:+.2%}); "
+          f"wall pressure integrated {f['wall_pressure']:.4f} ({f['wall_pressure'] / f['cd'] - 1:+.2%}; front "
+          f"{f['wall_front']:.4f}, rear {f['wall_rear']:.4f})")
+    so, so_lo, so_hi = f["stand_off"]
+    print(f"  stand-off {so:.3f} R ({so_lo:.3f}-{so_hi:.3f} over the window's frames): {so / f['billig'] - 1:+.2%} from "
+          f"Billig's {f['billig']:.3f} R")
+    if "cp_rms" in f:
+        print(f"  wall Cp against the measured M 1.98 curve, 0-90 degrees: RMS {f['cp_rms'][0]:.4f} (faired), "
+              f"{f['cp_rms'][1]:.4f} (symbols)")
+
+
+def plot_streams(figs: list[dict], png: Path) -> Path:
+    """Four panels: the last run's density field, C_d(t) of every run, the wall Cp against the measured M 1.98
+    curve, and run time against the C_d error."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    import quanta
+    fig, ax = plt.subplots(2, 2, figsize=(12, 9))
+    last = Stream(figs[-1]["file"])
+    fr = last.run.frame(-1)
+    air, disc = fr["air"], fr["disc"]
+    sc = ax[0, 0].scatter(air["x"][:, 0], air["x"][:, 1], c=air["rho"] / RHO, s=0.3, cmap="viridis", vmin=0,
+                          vmax=normal_shock_density_ratio(last.mach) * 1.5, rasterized=True)
+    for x, r in zip(disc["x"], disc["r"]):
+        ax[0, 0].add_patch(plt.Circle(x, r, color="k", fill=False))
+    so = billig(last.mach)
+    ax[0, 0].axvline(disc["x"][0, 0] - R - so * R, color="w", ls=":", lw=0.8)
+    ax[0, 0].set_aspect("equal")
+    ax[0, 0].set_title(f"M {last.mach:.2f}, dx {last.dx * 1e3:g} mm, t = {last.run.times[-1] * last.u / D:.1f} D/U: "
+                       f"rho / rho_inf (dotted: Billig's stand-off)", fontsize=9)
+    fig.colorbar(sc, ax=ax[0, 0], fraction=0.03)
+    for k, f in enumerate(figs):
+        s = Stream(f["file"])
+        t, cd = s.cd_history()
+        ax[0, 1].plot(t, cd, lw=0.8, label=f"M {s.mach:.2f}, {s.dx * 1e3:g} mm: {f['cd']:.3f}")
+    ax[0, 1].axvspan(*BODY_WINDOW_DU, color="0.9")
+    for m in sorted({round(f["mach"], 2) for f in figs}):
+        mean, lo, hi, _ = measured(m)
+        ax[0, 1].axhspan(lo, hi, color="tab:green", alpha=0.15)
+    ax[0, 1].set_ylim(1.0, 2.2)
+    ax[0, 1].set_xlabel("t U / D")
+    ax[0, 1].set_ylabel("C_d (coupling force, per 0.5 D/U)")
+    ax[0, 1].set_title("drag; shaded: NACA TN 2960 readings, the window", fontsize=9)
+    ax[0, 1].legend(fontsize=6, ncol=2)
+    th, faired, symbols = measured_cp()
+    ax[1, 0].plot(th, faired, "k-", label="NACA TN 2960, M 1.98, faired")
+    ax[1, 0].plot(th, symbols, "ks", mfc="none", label="symbols")
+    for f in figs:
+        if "cp_rms" in f:
+            s = Stream(f["file"])
+            deg, cp = s.wall_cp()
+            ax[1, 0].plot(deg, cp, lw=1, label=f"quanta {s.dx * 1e3:g} mm (RMS 0-90: {f['cp_rms'][0]:.3f})")
+    ax[1, 0].set_xlabel("theta (degrees from the stagnation point)")
+    ax[1, 0].set_ylabel("Cp at the wall")
+    ax[1, 0].legend(fontsize=7)
+    for m in sorted({round(f["mach"], 2) for f in figs}):
+        pts = sorted((f["wall"], abs(f["error"]), f["dx"]) for f in figs if round(f["mach"], 2) == m)
+        ax[1, 1].loglog([p[0] for p in pts], [max(p[1], 1e-4) for p in pts], "o-", label=f"M {m:.2f}")
+        for w, e, dx in pts:
+            ax[1, 1].annotate(f"{dx * 1e3:g} mm", (w, max(e, 1e-4)), fontsize=7)
+    ax[1, 1].axhline(0.03, color="0.5", ls="--", lw=0.8)
+    ax[1, 1].set_xlabel("wall time (s, 2 cores)")
+    ax[1, 1].set_ylabel("|C_d / NACA - 1|")
+    ax[1, 1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
 
+
+def body_frame(run_files, outdir: Path, machs=MACHS, spacings=(16e-3, 8e-3, 4e-3)) -> int:
+    """Report (and plot) body-frame runs; without run files, run the scene at each Mach number and spacing."""
     if not run_files:
         from quanta.workflows.study import Case, run_study
 
-        cases = [Case(f"dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"], {"dx": dx}) for dx in (16e-3, 8e-3)]
-        done = run_study(BODY_FRAME, cases, outdir / "body_frame")
-        run_files = [o.path for o in done if o.stable]
-        for o in done:
-            print(f"  {o.case.label}: {o.particles} particles, {o.steps} steps, {o.wall:.1f} s")
-    print(f"body frame: Mach {MACH:.3f}; C_d over {BODY_WINDOW[0] * 1e3:g}-{BODY_WINDOW[1] * 1e3:g} ms "
-          f"({BODY_WINDOW[0] * V / D:.1f}-{BODY_WINDOW[1] * V / D:.1f} D/U); Billig's steady stand-off {billig(MACH):.3f} R")
-    for f in run_files:
-        cd = body_frame_drag(f)
-        so = body_frame_stand_off(f)
-        late = [s for t, s in so if t >= BODY_WINDOW[0]]
-        print(f"  {f}: C_d {cd:.3f} ({cd / EXPECTED - 1:+.1%} from {EXPECTED}; band {BAND[0]}-{BAND[1]}), stand-off "
-              f"{np.mean(late):.3f} R ({np.mean(late) / billig(MACH) - 1:+.1%} from Billig; {min(late):.3f}-{max(late):.3f} "
-              "over the window's frames)")
-    run = quanta.load(run_files[-1])
-    fr = run.frame(-1)
-    air, disc = fr["air"], fr["disc"]
-    fig, axes = plt.subplots(2, 1, figsize=(8, 9))
-    sc = axes[0].scatter(air["x"][:, 0], air["x"][:, 1], c=air["rho"], s=1, cmap="viridis", vmin=0, vmax=5 * RHO)
-    for x, r in zip(disc["x"], disc["r"]):
-        axes[0].add_patch(plt.Circle(x, r, color="k", fill=False))
-    axes[0].set_aspect("equal")
-    axes[0].set_title(f"t = {run.times[-1] * 1e3:.2f} ms: density (kg/m^3), fixed disc in a Mach {MACH:.2f} stream")
-    fig.colorbar(sc, ax=axes[0], fraction=0.03)
-    for f in run_files:
-        r = quanta.load(f)
-        t, j = np.asarray(r.history["time"]), np.asarray(r.history["disc.coupling_impulse_x"])
-        k = max(1, len(t) // 60)
-        tt, jj = t[::k], j[::k]
-        axes[1].plot(0.5 * (tt[1:] + tt[:-1]) * 1e3, np.diff(jj) / np.diff(tt) / Q, label=f"{Path(f).name}: C_d {body_frame_drag(f):.3f}")
-    axes[1].axvspan(BODY_WINDOW[0] * 1e3, BODY_WINDOW[1] * 1e3, color="0.9", label="window")
-    axes[1].axhspan(*BAND, color="tab:green", alpha=0.2, label="measured trend at M = 2-2.5")
-    axes[1].set_xlabel("t (ms)")
-    axes[1].set_ylabel("C_d")
-    axes[1].set_ylim(0, 3)
-    axes[1].legend(fontsize=7)
-    png = outdir / "body_frame.png"
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    print(f"wrote {png}")
+        for m in machs:
+            cases = [Case(f"M{m:g}-dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"] + mach_overrides(m))
+                     for dx in spacings]
+            done = run_study(BODY_FRAME, cases, outdir / f"body_frame_M{m:g}")
+            run_files += [o.path for o in done if o.stable]
+    figs = [stream_figures(f) for f in run_files]
+    for f in figs:
+        report_stream(f)
+    print(f"wrote {plot_streams(figs, outdir / 'body_frame.png')}")
+    return 0
 
 
 def main(argv=None):
@@ -314,13 +559,16 @@ def main(argv=None):
                                                         "(window 4.5-6.5 D of travel)")
     ap.add_argument("--spacings", default="16,8,4", help="with --resolutions: spacings in mm (default 16,8,4)")
     ap.add_argument("--outdir", default="gas_cylinder_runs", help="where --resolutions puts its runs")
-    ap.add_argument("--body-frame", action="store_true", help="body_frame.toml runs (given, or at 16 and 8 mm)")
+    ap.add_argument("--body-frame", action="store_true", help="body_frame.toml runs (given, or at --machs and --spacings): "
+                                                             "C_d three ways, Cp, stand-off, body_frame.png")
+    ap.add_argument("--machs", default=",".join(map(str, MACHS)), help="with --body-frame: Mach numbers (default "
+                                                                         f"{','.join(map(str, MACHS))})")
     args = ap.parse_args(argv)
     if args.body_frame:
         out = Path(args.outdir)
         out.mkdir(parents=True, exist_ok=True)
-        body_frame(args.runs, out)
-        return 0
+        spacings = tuple(float(v) * 1e-3 for v in args.spacings.split(","))
+        return body_frame(list(args.runs), out, tuple(float(m) for m in args.machs.split(",")), spacings)
     if args.resolutions:
         spacings = tuple(float(v) * 1e-3 for v in args.spacings.split(","))
         done = resolutions(Path(args.outdir), spacings, long=args.long)

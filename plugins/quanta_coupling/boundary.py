@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from typing import ClassVar, Literal
+
 from pydantic import Field
 
 from quanta.component import Params
@@ -41,12 +43,19 @@ class BoundaryParticleParams(Params):
     depth: float = Field(1.0, gt=0, description="how deep the rings reach into each disc, in kernel support radii "
                                                 "of the fluid (-): 1 fills the whole support of a fluid particle "
                                                 "at the rim")
-    no_slip: bool = Field(True, description="in the viscous terms the boundary particles show the fluid the no-slip "
-                                            "velocity 2 v_w - <v_f>; false: their own velocity (an inviscid fluid "
-                                            "whose only viscosity is artificial)")
+    wall_velocity: Literal["no_slip", "free_slip", "body"] = Field(
+        "no_slip", description="the velocity the boundary particles show the fluid's viscous terms, the artificial "
+                               "viscosity's too: no_slip 2 v_w - <v_f>; free_slip the fluid's tangential velocity "
+                               "around them with the body's normal one (no shear; an inviscid gas); body their own "
+                               "velocity v_w (in a slip flow the artificial viscosity then acts as a friction)")
     clamp_negative: bool = Field(False, description="keep the boundary particles' pressure at or above the fluid's "
                                                     "reference pressure (no suction on the disc, as the walls of a "
                                                     "free-surface tank); false: a wake's suction acts on the disc")
+
+    renamed_keys: ClassVar[dict[str, str]] = {
+        "no_slip": "`no_slip` is now `wall_velocity`: \"no_slip\" (no_slip = true before), \"body\" (no_slip = false "
+                   "before: in a slip flow the artificial viscosity acted as a friction) or \"free_slip\" (the "
+                   "fluid's tangential velocity, for an inviscid gas)"}
 
 
 class BoundaryParticleCoupling(CouplingLaw):
@@ -106,7 +115,7 @@ class BoundaryParticleCoupling(CouplingLaw):
         self._disc_ids = d.ids.copy()
         x, v, acc = self._kinematics(d, 0.0)
         host = a.capability("boundary_particles")  # the loader checked that the phase offers it
-        self._boundary = host.add(f"{b.name}_boundary", x, np.concatenate(areas), self.params.no_slip,
+        self._boundary = host.add(f"{b.name}_boundary", x, np.concatenate(areas), self.params.wall_velocity,
                                   self.params.clamp_negative)
         self._boundary.move(x, v, acc)
         return [f"{self._boundary.n} boundary particles of {a.name!r} carried by {d.n} disc(s) of {b.name!r} "

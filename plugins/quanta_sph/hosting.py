@@ -14,6 +14,9 @@ import numpy as np
 
 #: the capability's name, as a law's ``needs`` and ``ParticleView.capability`` spell it
 CAPABILITY = "boundary_particles"
+#: what velocity boundary particles show the fluid's viscous terms (artificial viscosity included), by name,
+#: and its code in the wall set's parameter row (:func:`quanta_sph.walls.carried_state`)
+WALL_VELOCITIES = {"body": 0.0, "no_slip": 1.0, "free_slip": 2.0}
 
 
 class BoundaryHost:
@@ -22,15 +25,22 @@ class BoundaryHost:
     def __init__(self, phase, fluid: str):
         self.phase, self.fluid = phase, fluid
 
-    def add(self, name: str, x, volume, no_slip: bool = True, clamp_negative: bool = False) -> "CarriedBoundary":
+    def add(self, name: str, x, volume, wall_velocity: str | bool = "no_slip",
+            clamp_negative: bool = False) -> "CarriedBoundary":
         """Place boundary particles (at set-up, before the run): ``x`` (k, 2) positions (m), ``volume`` (k,) their
-        areas (m^2 per m of thickness); ``no_slip``: in the viscous terms they show the fluid the no-slip
-        velocity 2 v_w - <v_f>, else their own velocity; ``clamp_negative``: their pressure is kept at or above
-        the fluid's reference pressure (no suction, as a free-surface tank's walls; off: a wake's suction acts
-        on the body). They are output as a set ``name``."""
+        areas (m^2 per m of thickness); ``wall_velocity``, the velocity they show the fluid's viscous terms (the
+        artificial viscosity's too): ``"no_slip"`` 2 v_w - <v_f>; ``"free_slip"`` the fluid's own tangential
+        velocity <v_f>_t with the body's normal one (no shear, no flow through); ``"body"`` their own velocity
+        v_w (True and False, as before 0.2, are ``"no_slip"`` and ``"body"``); ``clamp_negative``: their
+        pressure is kept at or above the fluid's reference pressure (no suction, as a free-surface tank's walls;
+        off: a wake's suction acts on the body). They are output as a set ``name``."""
+        if isinstance(wall_velocity, bool):
+            wall_velocity = "no_slip" if wall_velocity else "body"
+        if wall_velocity not in WALL_VELOCITIES:
+            raise ValueError(f"wall_velocity {wall_velocity!r}: choose {', '.join(map(repr, WALL_VELOCITIES))}")
         x = np.asarray(x, np.float64).reshape(-1, 2)
         volume = np.asarray(volume, np.float64).reshape(-1)
-        ids = self.phase.add_carried(self.fluid, name, x, volume, no_slip, clamp_negative)
+        ids = self.phase.add_carried(self.fluid, name, x, volume, WALL_VELOCITIES[wall_velocity], clamp_negative)
         return CarriedBoundary(self.phase, self.fluid, name, ids)
 
 

@@ -988,7 +988,7 @@ class SPHRuntime(Phase):
             return BoundaryHost(self, set_name)
         return None
 
-    def add_carried(self, set_name, name, x, volume, no_slip, clamp_negative) -> np.ndarray:
+    def add_carried(self, set_name, name, x, volume, velocity_code, clamp_negative) -> np.ndarray:
         """Boundary particles of fluid ``set_name`` carried by another phase (:mod:`quanta_sph.hosting`): a new
         wall set ``name``; returns their ids."""
         st = self.store
@@ -1016,7 +1016,7 @@ class SPHRuntime(Phase):
         width = max(2, self.set_prm.shape[1])
         row = np.zeros((1, width))
         row[0, 0] = 1.0 if clamp_negative else 0.0
-        row[0, 1] = 1.0 if no_slip else 0.0
+        row[0, 1] = velocity_code  # hosting.WALL_VELOCITIES
         self.set_prm = np.vstack([np.pad(self.set_prm, ((0, 0), (0, width - self.set_prm.shape[1]))), row])
         self.set_prm_rows.append(row[0])
         self.deleted = np.append(self.deleted, 0)

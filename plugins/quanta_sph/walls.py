@@ -21,6 +21,8 @@ A wall component declares
 """
 from __future__ import annotations
 
+import math
+
 from typing import ClassVar
 
 import numpy as np
@@ -222,14 +224,33 @@ class AdamiWall(WallModel):
 
 
 @njit(cache=True)
+def free_slip_state_velocity(vfx, vfy, rx, ry, vx_a, vy_a):
+    """The fluid's mean velocity (vfx, vfy) around a boundary particle with its normal part replaced by the
+    particle's own (vx_a, vy_a): the wall's outward normal is along -sum rho_f (x_w - x_f) W, where its fluid
+    neighbours lie. Without a direction (fluid all round, as in a plate thinner than the support) the
+    particle's own velocity."""
+    nn = math.sqrt(rx * rx + ry * ry)
+    if nn == 0.0:
+        return vx_a, vy_a
+    nx = -rx / nn
+    ny = -ry / nn
+    dn = (vfx - vx_a) * nx + (vfy - vy_a) * ny
+    return vfx - dn * nx, vfy - dn * ny
+
+
+@njit(cache=True)
 def carried_state(w, p, rx, ry, vx, vy, e, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
-    """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W; the no-slip velocity, or for an inviscid fluid
-    (prm[1] < 0.5) the particle's own; the energy of the gas around it, sum e_f W / sum W."""
+    """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W; the velocity shown to viscous terms by prm[1]
+    (:data:`quanta_sph.hosting.WALL_VELOCITIES`): 0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free
+    slip (<v_f> with the particle's own normal part); the energy of the gas around it, sum e_f W / sum W."""
     if w > 0.0:
         pw = (p + (gx_a - awx_a) * rx + (gy_a - awy_a) * ry) / w
         if prm[1] < 0.5:
             return True, pw, vx_a, vy_a, e / w
-        return True, pw, 2.0 * vx_a - vx / w, 2.0 * vy_a - vy / w, e / w
+        if prm[1] < 1.5:
+            return True, pw, 2.0 * vx_a - vx / w, 2.0 * vy_a - vy / w, e / w
+        vsx, vsy = free_slip_state_velocity(vx / w, vy / w, rx, ry, vx_a, vy_a)
+        return True, pw, vsx, vsy, e / w
     return False, 0.0, vx_a, vy_a, 0.0
 
 

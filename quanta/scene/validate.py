@@ -54,7 +54,8 @@ def _list_model(annotation) -> type[BaseModel] | None:
 
 
 def unknown_keys(raw: Any, model: type[BaseModel], prefix: str, file: str) -> list[Problem]:
-    """Problems for keys of ``raw`` that ``model`` (and its nested models) do not accept."""
+    """Problems for keys of ``raw`` that ``model`` (and its nested models) do not accept; a key in the model's
+    ``renamed_keys`` (old key -> message) gets that message."""
     problems: list[Problem] = []
     if not isinstance(raw, dict):
         return problems
@@ -62,6 +63,10 @@ def unknown_keys(raw: Any, model: type[BaseModel], prefix: str, file: str) -> li
     accepted = sorted(fields)
     for key, value in raw.items():
         if key not in fields:
+            moved = getattr(model, "renamed_keys", {}).get(key)
+            if moved:  # a key the model used to accept: say what took its place
+                problems.append(Problem(file, join(prefix, key), value, moved))
+                continue
             close = difflib.get_close_matches(str(key), accepted, n=1, cutoff=0.6)
             hint = f"; did you mean {close[0]!r}?" if close else ""
             problems.append(Problem(file, join(prefix, key), value,

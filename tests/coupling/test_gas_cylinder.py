@@ -94,22 +94,24 @@ def test_open_chamber_drag_and_steady_stand_off_at_16_mm(tmp_path):
 
 def test_body_frame_fixed_disc_in_a_supersonic_stream(tmp_path):
     """body_frame.toml at 16 mm to 2 ms (7.3 D/U): supersonic inlet and outlet keep the stream, the drag is
-    steady (C_d 1.60 over 1.5-2.0 ms, 1.595 over the README's window), the bow shock stands off about Billig's
-    distance."""
+    steady (C_d 1.52 over 1.5-2.0 ms), the bow shock stands off about Billig's distance, and the gas's own
+    measures of the force (its wall pressure, its momentum balance) are near the coupling force."""
     out = tmp_path / "body16.h5"
     sim = Simulation(load_scene(EXAMPLE / "body_frame.toml", overrides=[
         "fluid.air.fill.spacing=0.016", "run.end_time=2.0e-3", "run.output_every=5.0e-4", "run.progress=false"]))
     sph = sim.phase("sph")
     sim.run(output=out)
     cmp = load_example("gas_cylinder")
-    run = quanta.load(out)
-    t, j = np.asarray(run.history["time"]), np.asarray(run.history["disc.coupling_impulse_x"])
-    j0, j1 = np.interp([1.5e-3, 2.0e-3], t, j)
-    cd = (j1 - j0) / 0.5e-3 / cmp.Q
-    assert abs(cd / cmp.EXPECTED - 1) < 0.2, cd
-    so = cmp.body_frame_stand_off(out)[-1][1]
+    s = cmp.Stream(out)
+    assert s.mach == pytest.approx(cmp.MACH)
+    s.window = (1.5e-3, 2.0e-3)
+    s.frames = [i for i, t in enumerate(s.run.times) if t >= 1.5e-3 - 1e-12]
+    cd = s.cd()
+    assert abs(cd / cmp.EXPECTED - 1) < 0.15, cd
+    assert abs(s.momentum_cd() / cd - 1) < 0.15 and abs(sum(s.wall_cd()) / cd - 1) < 0.2
+    so = s.stand_off()[-1][1]
     assert abs(so / cmp.billig(cmp.MACH) - 1) < 0.2, so
     k = [z.name for z in sph.zones.zones]
     created, deleted = sph.zones.created[k.index("inlet")], sph.zones.deleted[k.index("outlet")]
-    # 60 lanes at 729.7 m/s for 2 ms: 1.46 m of travel, 91 spacings per lane
-    assert abs(created - 60 * 729.7 * 2.0e-3 / 0.016) <= 60 and deleted > 0.8 * created
+    # 150 lanes at 729.7 m/s for 2 ms: 1.46 m of travel, 91 spacings per lane
+    assert abs(created - 150 * 729.7 * 2.0e-3 / 0.016) <= 150 and deleted > 0.8 * created
