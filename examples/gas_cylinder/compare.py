@@ -236,6 +236,8 @@ def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False):
 
 # ---- the fixed disc in a supersonic stream (body_frame.toml), at any Mach number -----------------------------
 
+BODY_FRAME = HERE / "body_frame.toml"
+#: the Mach numbers of NACA TN 2960 that issue 30 judges (fig. 7)
 MACHS = (1.48, 1.98, 2.90)
 #: the averaging window, in D/U after the impulsive start: the drag and the stand-off are steady there at every
 #: Mach number of MACHS (the bow shock of M 1.48 stands off 3.3 R and takes longest); the run ends at its end
