@@ -268,6 +268,7 @@ def _rates_and_passes(imports, deps, components, extra, wall_models, carried, *,
                                  "'walls' the wall models')")
     fields = [f for p in own for f, _ in p.fields]
     terms += [t for c in extra for t in c.pair_terms()]
+    terms = list(dict.fromkeys(terms))  # a term several components declare (the divergence) is in the loop once
     source, more, owners, rates_extra = rates_source(terms, wall_models, energy=energy, body_force=body_force,
                                                      carried_kinds=carried, fields=fields)
     imports += more

@@ -20,7 +20,7 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
-from .terms import PairTerm
+from .terms import DIVERGENCE, PairTerm
 
 
 class EnergyEquation(Component):
@@ -47,7 +47,7 @@ class Heat(Component):
     role = "heat"
 
     def pair_terms(self) -> list[PairTerm]:
-        return [PairTerm("heat.divergence", None, None, adds=(("divv", "m_b * (vx * rx + vy * ry) * F"),), order=30),
+        return [DIVERGENCE,
                 PairTerm(f"heat.{self.name}", type(self), "term", returns=("q",), adds=(("de", "q"),),
                          prm="heat_prm", order=31)]
 

@@ -11,7 +11,7 @@ from .forces import UniformBodyForce
 from .kernels import CubicSpline, Gaussian, Quintic, WendlandC2
 from .phase import SPHPhase
 from .pressure import ColagrossiLandrini, HuAdams, Symmetric
-from .viscosity import XSPH, Artificial, Laminar, Shifting
+from .viscosity import XSPH, Artificial, Laminar, Shifting, SwitchedArtificial
 from .walls import AdamiWall, FreeSlipWall, MorrisWall, RepulsiveWall
 from .zones import COMPONENTS as OPEN_BOUNDARIES
 
@@ -19,7 +19,7 @@ from .zones import COMPONENTS as OPEN_BOUNDARIES
 @hookimpl
 def quanta_components():
     return [SPHPhase, CubicSpline, Gaussian, Quintic, WendlandC2, Continuity, MultiphaseContinuity, Summation, DeltaSPH, DensityScaledH, Tait,
-            Symmetric, ColagrossiLandrini, HuAdams, Linear, IdealGas, Laminar, Artificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall, AdamiWall,
+            Symmetric, ColagrossiLandrini, HuAdams, Linear, IdealGas, Laminar, Artificial, SwitchedArtificial, XSPH, Shifting, MorrisWall, RepulsiveWall, FreeSlipWall, AdamiWall,
             UniformBodyForce, Periodic, EnergyEquation, Monaghan1992Heat, Price2008Heat] + OPEN_BOUNDARIES
 
 

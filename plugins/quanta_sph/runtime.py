@@ -94,6 +94,8 @@ class SPHRuntime(Phase):
         self.energy = comps.get("energy")
         self.heat = comps.get("heat")
         self.heat_prm = self.heat.prm() if self.heat is not None else _EMPTY1
+        #: the rates loop stores div v for the next evaluation (``divv_a``): heat models and switched viscosities read it
+        self.tracks_divv = self.heat is not None or getattr(self.viscosity, "needs_divergence", False)
         self.shifting = comps.get("shifting")
         self.smoothing = comps.get("smoothing_length")
         #: components of slots this plugin does not know (a third party's pair terms and passes)
@@ -213,7 +215,7 @@ class SPHRuntime(Phase):
             st.add_field(FIELDS["v_wall"])
         if self.smoothing is not None:
             st.add_field(FIELDS["h"], value=self.h)
-        if self.heat is not None:
+        if self.tracks_divv:
             st.add_field(FIELDS["divv"])
         if self.needs_geometry:
             st.add_field(FIELDS["wall_normal"])
@@ -495,7 +497,7 @@ class SPHRuntime(Phase):
     def _rates(self, dt=0.0):
         st = self.store
         divv_out = _EMPTY1
-        if self.heat is not None:  # the divergence of this evaluation, read at the next one (walls: 0)
+        if self.tracks_divv:  # the divergence of this evaluation, read at the next one (walls: 0)
             divv_out = st.spare("divv")
             if self.wall_models:
                 divv_out[st["kind"] != 0] = 0.0
@@ -505,21 +507,22 @@ class SPHRuntime(Phase):
                        st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                        st["mat"], self.eos_prm, st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
-                       st["divv"] if self.heat is not None else _EMPTY1, self.heat_prm, self.shift_prm,
+                       st["divv"] if self.tracks_divv else _EMPTY1, self.heat_prm, self.shift_prm,
                        st["v_wall"] if self.extrapolating else _EMPTY2, st["a"],
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
                        divv_out,
                        st["dr_shift"] if self.shifting is not None else _EMPTY2,
                        st["a_carried"] if self.carried_kind else _EMPTY2, *self._extra_args("rates"))
-        if self.heat is not None:
-            st.swap("divv")
-        if self.carried_kind:
+        if self.carried_kind:  # the same pair terms with the same inputs (the divergence read before the swap)
             self.mod.carried_reaction(*self._grid_args(), st["x"], st["v"], st["rho"],
                                       st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                                       st["mat"], self.eos_prm, self.mu_mat, self.visc_prm,
-                                      st["e"] if self.energy is not None else _EMPTY1, st["v_wall"], self.carried_kind,
+                                      st["e"] if self.energy is not None else _EMPTY1,
+                                      st["divv"] if self.tracks_divv else _EMPTY1, st["v_wall"], self.carried_kind,
                                       st["f_react"], *self._extra_args("rates"))
+        if self.tracks_divv:
+            st.swap("divv")
 
     def _correct(self, dt):
         st = self.store

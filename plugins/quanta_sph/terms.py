@@ -131,6 +131,12 @@ class PairTerm:
                              "(passname 'density_sum')")
 
 
+#: the velocity divergence of a, over its fluid neighbours: the next evaluation's ``divv_a`` (stored by the rates
+#: loop; wall particles 0). Declared by every component that reads ``divv_a`` (the heat models, a switched
+#: artificial viscosity); one term in the loop however many declare it
+DIVERGENCE = PairTerm("divergence", None, None, adds=(("divv", "m_b * (vx * rx + vy * ry) * F"),), order=30)
+
+
 _NAME = re.compile(r"(?<![.\w])[A-Za-z_]\w*")
 
 

@@ -18,7 +18,7 @@ from pydantic import Field
 
 from quanta.component import Component, Params
 
-from .terms import PairTerm
+from .terms import DIVERGENCE, PairTerm
 
 
 class Viscosity(Component):
@@ -86,6 +86,63 @@ class Artificial(Viscosity):
     def prm(self) -> np.ndarray:
         p = self.params
         return np.array([p.alpha, p.beta, p.eta**2])
+
+
+@njit(cache=True)
+def switch_alpha(divv, cs, h, prm):
+    """A particle's alpha: alpha_min + (alpha_max - alpha_min) s / (1 + s), s = max(-div v, 0) h / (ell c)."""
+    s = max(-divv, 0.0) * h / (prm[3] * cs)
+    return prm[4] + (prm[0] - prm[4]) * s / (1.0 + s)
+
+
+@njit(cache=True)
+def switched_accel(m_b, rho_a, rho_b, cs_a, cs_b, rx, ry, r2, F, vsx, vsy, h, divv_a, divv_b, prm):
+    vr = vsx * rx + vsy * ry
+    if vr >= 0.0:
+        return 0.0, 0.0
+    alpha = max(switch_alpha(divv_a, cs_a, h, prm), switch_alpha(divv_b, cs_b, h, prm))
+    mu = h * vr / (r2 + prm[2] * h * h)
+    pi_ab = alpha / prm[0] * (-prm[0] * 0.5 * (cs_a + cs_b) * mu + prm[1] * mu * mu) / (0.5 * (rho_a + rho_b))
+    f = -m_b * pi_ab * F
+    return f * rx, f * ry
+
+
+class SwitchedParams(Params):
+    alpha_max: float = Field(1.0, gt=0, description="alpha in a shock (-)")
+    alpha_min: float = Field(0.1, ge=0, description="alpha away from compression (-)")
+    beta_over_alpha: float = Field(2.0, ge=0, description="beta / alpha (-): 2 as Monaghan & Gingold's alpha 1, beta 2")
+    ell: float = Field(0.1, gt=0, description="decay rate of alpha in sound crossings of h, tau = h / (ell c) (-)")
+    eta: float = Field(0.1, gt=0, lt=1, description="regularisation eta / h (-)")
+
+
+class SwitchedArtificial(Viscosity):
+    """Artificial viscosity with a compression switch: between fluid particles, Pi_ab of ``artificial`` with
+    alpha_ab = max(alpha_a, alpha_b) and beta_ab = (beta / alpha) alpha_ab, each particle's alpha the steady
+    state of Morris & Monaghan's (1997) source and decay, alpha = alpha_min + (alpha_max - alpha_min) s / (1 + s),
+    s = max(-div v, 0) h / (ell c), div v of the previous evaluation over fluid neighbours. Against wall and
+    carried boundary particles alpha_max: the divergence does not see them, and a gas that hits a wall with
+    alpha_min passes through it (the impulsive start of the supersonic cylinder)."""
+
+    name = "artificial_switch"
+    summary = "artificial viscosity with a compression switch (after Morris & Monaghan 1997)"
+    Params = SwitchedParams
+    examples = [{}]
+    needs_sound_speed = True
+    needs_divergence = True
+    uses_nu = False
+    accel = staticmethod(switched_accel)
+    wall_accel = staticmethod(artificial_accel)
+
+    def prm(self) -> np.ndarray:
+        p = self.params
+        return np.array([p.alpha_max, p.beta_over_alpha * p.alpha_max, p.eta**2, p.ell, p.alpha_min])
+
+    def pair_terms(self) -> list[PairTerm]:
+        return [PairTerm(f"viscosity.{self.name}", type(self), "accel", returns=("fvx", "fvy"),
+                         adds=(("acc.x", "fvx"), ("acc.y", "fvy")), on=frozenset({"fluid"}), prm="visc_prm", order=60),
+                PairTerm(f"viscosity.{self.name}.walls", type(self), "wall_accel", returns=("fvx", "fvy"),
+                         adds=(("acc.x", "fvx"), ("acc.y", "fvy")), on=frozenset({"wall", "carried"}), prm="visc_prm",
+                         order=60), DIVERGENCE]
 
 
 # ---- XSPH velocity correction (Monaghan 1992) -----------------------------------------
