@@ -125,7 +125,7 @@ NEIGHBOURS = '''\
 WALL_EXTRAPOLATE = '''
 @njit(parallel=True, cache=True)
 def wall_extrapolate(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
-                     eos_prm, bf_prm, vt, aw):
+                     eos_prm, bf_prm, vt, aw, acc, ac):
     """Wall particles of extrapolating models take pressure, density and velocity from their
     fluid neighbours (Adami, Hu & Adams 2012):
     p_w = (sum_f p_f W + (g - a_w) . sum_f rho_f (x_w - x_f) W) / sum_f W, rho_w = rho(p_w), vt_w = 2 v_w - sum_f v_f W / sum_f W

@@ -52,6 +52,10 @@ class BoundaryParticleParams(Params):
                                                     "reference pressure (no suction on the disc, as the walls of a "
                                                     "free-surface tank); false: a wake's suction acts on the disc")
 
+    pressure_extrapolation: Literal["body", "fluid"] = Field(
+        "body", description="whose acceleration extrapolates the fluid's pressure to the boundary particles: body "
+                            "(Adami 2012: a fluid that moves with the wall, as under no slip) or fluid (each fluid "
+                            "neighbour's own: a fluid sliding along a curved wall, whose pressure rises away from it)")
     renamed_keys: ClassVar[dict[str, str]] = {
         "no_slip": "`no_slip` is now `wall_velocity`: \"no_slip\" (no_slip = true before), \"body\" (no_slip = false "
                    "before: in a slip flow the artificial viscosity acted as a friction) or \"free_slip\" (the "
@@ -116,7 +120,7 @@ class BoundaryParticleCoupling(CouplingLaw):
         x, v, acc = self._kinematics(d, 0.0)
         host = a.capability("boundary_particles")  # the loader checked that the phase offers it
         self._boundary = host.add(f"{b.name}_boundary", x, np.concatenate(areas), self.params.wall_velocity,
-                                  self.params.clamp_negative)
+                                  self.params.clamp_negative, self.params.pressure_extrapolation)
         self._boundary.move(x, v, acc)
         return [f"{self._boundary.n} boundary particles of {a.name!r} carried by {d.n} disc(s) of {b.name!r} "
                 f"(spacing {dx:.4g} m, {self.params.depth:g} x the kernel support {support:.4g} m deep), "

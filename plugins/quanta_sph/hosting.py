@@ -17,6 +17,8 @@ CAPABILITY = "boundary_particles"
 #: what velocity boundary particles show the fluid's viscous terms (artificial viscosity included), by name,
 #: and its code in the wall set's parameter row (:func:`quanta_sph.walls.carried_state`)
 WALL_VELOCITIES = {"body": 0.0, "no_slip": 1.0, "free_slip": 2.0}
+#: whose acceleration extrapolates the fluid's pressure to a boundary particle, by name, and its code there
+PRESSURE_EXTRAPOLATIONS = {"body": 0.0, "fluid": 1.0}
 
 
 class BoundaryHost:
@@ -25,22 +27,29 @@ class BoundaryHost:
     def __init__(self, phase, fluid: str):
         self.phase, self.fluid = phase, fluid
 
-    def add(self, name: str, x, volume, wall_velocity: str | bool = "no_slip",
-            clamp_negative: bool = False) -> "CarriedBoundary":
+    def add(self, name: str, x, volume, wall_velocity: str | bool = "no_slip", clamp_negative: bool = False,
+            pressure_extrapolation: str = "body") -> "CarriedBoundary":
         """Place boundary particles (at set-up, before the run): ``x`` (k, 2) positions (m), ``volume`` (k,) their
         areas (m^2 per m of thickness); ``wall_velocity``, the velocity they show the fluid's viscous terms (the
         artificial viscosity's too): ``"no_slip"`` 2 v_w - <v_f>; ``"free_slip"`` the fluid's own tangential
         velocity <v_f>_t with the body's normal one (no shear, no flow through); ``"body"`` their own velocity
         v_w (True and False, as before 0.2, are ``"no_slip"`` and ``"body"``); ``clamp_negative``: their
         pressure is kept at or above the fluid's reference pressure (no suction, as a free-surface tank's walls;
-        off: a wake's suction acts on the body). They are output as a set ``name``."""
+        off: a wake's suction acts on the body); ``pressure_extrapolation``: p_w = sum (p_f + rho_f (g - a) . (x_w -
+        x_f)) W / sum W with a the body's acceleration at the particle (``"body"``, Adami 2012: a fluid that moves
+        with the wall) or each fluid neighbour's own (``"fluid"``: a fluid sliding along a curved wall, whose
+        pressure rises away from it). They are output as a set ``name``."""
         if isinstance(wall_velocity, bool):
             wall_velocity = "no_slip" if wall_velocity else "body"
         if wall_velocity not in WALL_VELOCITIES:
             raise ValueError(f"wall_velocity {wall_velocity!r}: choose {', '.join(map(repr, WALL_VELOCITIES))}")
+        if pressure_extrapolation not in PRESSURE_EXTRAPOLATIONS:
+            raise ValueError(f"pressure_extrapolation {pressure_extrapolation!r}: choose "
+                             f"{', '.join(map(repr, PRESSURE_EXTRAPOLATIONS))}")
         x = np.asarray(x, np.float64).reshape(-1, 2)
         volume = np.asarray(volume, np.float64).reshape(-1)
-        ids = self.phase.add_carried(self.fluid, name, x, volume, WALL_VELOCITIES[wall_velocity], clamp_negative)
+        ids = self.phase.add_carried(self.fluid, name, x, volume, WALL_VELOCITIES[wall_velocity], clamp_negative,
+                                       PRESSURE_EXTRAPOLATIONS[pressure_extrapolation])
         return CarriedBoundary(self.phase, self.fluid, name, ids)
 
 

@@ -483,7 +483,7 @@ def density_pass_source(gp, *, skip: bool) -> tuple[str, list, list]:
 WALL_STATE = '''
 @njit(parallel=True, cache=True)
 def wall_extrapolate(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, e, kind, mat, setx, set_prm, extrap,
-                     eos_prm, bf_prm, vt, aw):
+                     eos_prm, bf_prm, vt, aw, acc, ac):
     """The state passes of the extrapolating wall models ({MODELS}): for each of their wall particles a, its sums
     over its fluid neighbours, then its model's finish: p_w (clamped at the reference pressure where the set's
     row begins with a clamp flag), rho_w = rho(p_w) and the velocity vt it shows viscous terms."""
@@ -507,7 +507,8 @@ def wall_extrapolate(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h,
 WALL_A = {"vx_a": "v[ia, 0]", "vy_a": "v[ia, 1]", "gx_a": "gx", "gy_a": "gy", "awx_a": "aw[ia, 0]",
           "awy_a": "aw[ia, 1]", "prm": "set_prm[setx[ia]]"}
 WALL_B = {"W": "w", "p_b": "p[ib]", "rho_b": "rho[ib]", "rx": "rx", "ry": "ry", "r2": "r2", "h": "hp",
-          "vx_b": "v[ib, 0]", "vy_b": "v[ib, 1]", "m_b": "m[ib]"}
+          "vx_b": "v[ib, 0]", "vy_b": "v[ib, 1]", "m_b": "m[ib]", "ax_b": "(acc[ib, 0] + ac[ib, 0])",
+          "ay_b": "(acc[ib, 1] + ac[ib, 1])"}
 
 
 def wall_state_source(models, *, gravity: str, energy: bool) -> tuple[str, list, list]:

@@ -476,7 +476,8 @@ class SPHRuntime(Phase):
         self.mod.wall_extrapolate(*self._grid_args(), st["x"], st["v"], st["rho"], st["p"],
                                   st["e"] if self.energy is not None else _EMPTY1, st["kind"], st["mat"], st["set"],
                                   self.set_prm, self.extrap,
-                                  self.eos_prm, self.bf_prm, st["v_wall"], st["a_wall"] if self.carried_kind else _EMPTY2)
+                                  self.eos_prm, self.bf_prm, st["v_wall"], st["a_wall"] if self.carried_kind else _EMPTY2,
+                                  st["a"], st["a_carried"] if self.carried_kind else st["a"])
         if self.carried_kind:  # a carried boundary particle keeps its area: its mass follows its density
             c = st["kind"] == self.carried_kind
             st["m"][c] = st["rho"][c] * st["vol"][c]
@@ -991,7 +992,7 @@ class SPHRuntime(Phase):
             return BoundaryHost(self, set_name)
         return None
 
-    def add_carried(self, set_name, name, x, volume, velocity_code, clamp_negative) -> np.ndarray:
+    def add_carried(self, set_name, name, x, volume, velocity_code, clamp_negative, pressure_code=0.0) -> np.ndarray:
         """Boundary particles of fluid ``set_name`` carried by another phase (:mod:`quanta_sph.hosting`): a new
         wall set ``name``; returns their ids."""
         st = self.store
@@ -1016,10 +1017,11 @@ class SPHRuntime(Phase):
         rows = st.add(x.shape[0], **values)
         st.sets.append(SetInfo(name, index, "wall", ("x", "v", "m", "id", "rho", "p", "f_react"),
                                {"model": "carried", "fluid": set_name}))
-        width = max(2, self.set_prm.shape[1])
+        width = max(3, self.set_prm.shape[1])
         row = np.zeros((1, width))
         row[0, 0] = 1.0 if clamp_negative else 0.0
         row[0, 1] = velocity_code  # hosting.WALL_VELOCITIES
+        row[0, 2] = pressure_code  # hosting.PRESSURE_EXTRAPOLATIONS
         self.set_prm = np.vstack([np.pad(self.set_prm, ((0, 0), (0, width - self.set_prm.shape[1]))), row])
         self.set_prm_rows.append(row[0])
         self.deleted = np.append(self.deleted, 0)

@@ -40,6 +40,8 @@ PAIR_NAMES = {
     "vsy": "the same, y (m/s)",
     "vr": "v_ab . x_ab (m^2/s)",
     "vx_b": "velocity of b, x (m/s)", "vy_b": "velocity of b, y (m/s)",
+    "ax_b": "acceleration of b at the last evaluation, x (m/s^2; the walls pass's fluid neighbour only)",
+    "ay_b": "the same, y (m/s^2)",
     "mat_a": "index of a's fluid (0, 1, ... in the order of the [[fluid]] tables)", "mat_b": "that of b (a wall: its fluid's)",
     "vol_a": "m_a / rho_a, the area of a (m^2 per m)", "vol_b": "m_b / rho_b, the area of b (m^2 per m)",
     "rho0_a": "reference density of a's fluid (kg/m^3)", "c0_a": "reference sound speed of a's fluid (m/s)",

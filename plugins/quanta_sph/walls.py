@@ -183,6 +183,8 @@ EXTRAPOLATION = tuple(_sum(n, e, 10 + i) for i, (n, e) in enumerate((
     ("vy", "vy_b * W"))))
 #: ... and, for boundary particles in a gas, the energy around them
 ENERGY_SUM = _sum("e", "e_b * W", 16)
+#: ... and the fluid's own acceleration, sum rho_f a_f . (x_w - x_f) W (the pressure gradient of a fluid that slides)
+FLUID_ACCELERATION_SUM = _sum("ra", "rho_b * (ax_b * rx + ay_b * ry) * W", 17)
 
 
 @njit(cache=True)
@@ -239,12 +241,16 @@ def free_slip_state_velocity(vfx, vfy, rx, ry, vx_a, vy_a):
 
 
 @njit(cache=True)
-def carried_state(w, p, rx, ry, vx, vy, e, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
-    """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W; the velocity shown to viscous terms by prm[1]
+def carried_state(w, p, rx, ry, vx, vy, e, ra, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
+    """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, or with prm[2] > 0.5 each fluid neighbour's own
+    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W; the velocity shown to viscous terms by prm[1]
     (:data:`quanta_sph.hosting.WALL_VELOCITIES`): 0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free
     slip (<v_f> with the particle's own normal part); the energy of the gas around it, sum e_f W / sum W."""
     if w > 0.0:
-        pw = (p + (gx_a - awx_a) * rx + (gy_a - awy_a) * ry) / w
+        if prm[2] > 0.5:
+            pw = (p + gx_a * rx + gy_a * ry - ra) / w
+        else:
+            pw = (p + (gx_a - awx_a) * rx + (gy_a - awy_a) * ry) / w
         if prm[1] < 0.5:
             return True, pw, vx_a, vy_a, e / w
         if prm[1] < 1.5:
@@ -275,6 +281,6 @@ class CarriedWall(AdamiWall):
     state = staticmethod(carried_state)
 
     def passes(self) -> list[GatherPass]:
-        return [GatherPass("wall_state", type(self), "state", sums=tuple(t.adds[0][0] for t in EXTRAPOLATION) + ("e",),
-                           terms=EXTRAPOLATION + (ENERGY_SUM,), fields=(("e", "specific internal energy (J/kg)"),),
+        return [GatherPass("wall_state", type(self), "state", sums=tuple(t.adds[0][0] for t in EXTRAPOLATION) + ("e", "ra"),
+                           terms=EXTRAPOLATION + (ENERGY_SUM, FLUID_ACCELERATION_SUM), fields=(("e", "specific internal energy (J/kg)"),),
                            slot="walls")]

@@ -63,3 +63,18 @@ def test_references_and_the_mach_overrides():
     scene = load_scene(EXAMPLE / "body_frame.toml", overrides=cmp.mach_overrides(2.90))
     assert scene.raw["fluid"][0]["velocity"][0] == scene.raw["open_boundary"][0]["model"]["velocity"][0] == 2.90 * cmp.C
     assert scene.raw["run"]["end_time"] == pytest.approx(24 * 0.2 / (2.90 * cmp.C))
+
+
+def test_pressure_extrapolated_with_the_fluids_acceleration_or_the_bodys():
+    """p_w = p_f + rho_f (g - a) . (x_w - x_f), a the body's acceleration (Adami) or the fluid's own: one fluid
+    neighbour of weight W, its sums as the walls pass makes them."""
+    from quanta_sph.walls import carried_state
+
+    W, p, rho, r = 0.5, 1000.0, 2.0, np.array([-0.01, 0.02])      # x_w - x_f
+    g, a_body, a_fluid = np.array([0.0, -9.81]), np.array([3.0, 1.0]), np.array([-400.0, 250.0])
+    sums = dict(w=W, p=p * W, rx=rho * r[0] * W, ry=rho * r[1] * W, vx=0.0, vy=0.0, e=0.0,
+                ra=rho * (a_fluid @ r) * W)
+    for mode, a in ((0.0, a_body), (1.0, a_fluid)):
+        prm = np.array([0.0, 2.0, mode])
+        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], a_body[0], a_body[1], prm)
+        assert ok and pw == pytest.approx(p + rho * (g - a) @ r, rel=1e-12)
