@@ -242,7 +242,7 @@ MACHS = (1.48, 1.98, 2.90)
 #: the averaging window, in D/U after the impulsive start: the drag and the stand-off are steady there at every
 #: Mach number of MACHS (the bow shock of M 1.48 stands off 3.3 R and takes longest); the run ends at its end
 BODY_WINDOW_DU = (12.0, 24.0)
-WAKE_CUT = 2.25            # D behind the disc's centre: the downstream cut of the momentum balance
+WAKE_CUTS = (1.5, 2.25, 3.0)   # D behind the disc's centre: the downstream cuts of the momentum balance
 
 
 def speed(mach: float) -> float:
@@ -374,24 +374,30 @@ class Stream:
         back = th >= 0.5 * np.pi - 1e-9
         return float(np.trapezoid(f[half], th[half])), float(np.trapezoid(f[back], th[back]))
 
-    def momentum_cd(self, cut=WAKE_CUT):
-        """C_d from the gas's momentum balance on the strip between the inlet's free stream and a cut ``cut`` D
-        behind the disc (top and bottom periodic: nothing crosses them): F = int (p + rho u^2) dy upstream
+    def momentum_cd(self, cuts=WAKE_CUTS, slab=8.0):
+        """C_d from the gas's momentum balance on the strip between the free stream ahead of the bow shock and a
+        cut behind the disc (top and bottom periodic: nothing crosses them): F = int (p + rho u^2) dy upstream
         minus the same at the cut minus the rate of change of the strip's x momentum, each flux from the
-        particles in a slab 2 dx wide about its line, averaged over the window's frames."""
-        fin, fout, mom, times = [], [], [], []
-        for i in self.frames:
-            fr = self.run.frame(i)
-            c, air = fr["disc"]["x"][0], fr["air"]
-            x0 = c[0] - R - (billig(self.mach) + 1.0) * R - 4 * self.dx   # ahead of the bow shock
-            x1 = c[0] + cut * D
-            fin.append(_slab_flux(air, x0, 2 * self.dx))
-            fout.append(_slab_flux(air, x1, 2 * self.dx))
-            inside = (air["x"][:, 0] > x0) & (air["x"][:, 0] < x1)
-            mom.append(float(np.sum(air["m"][inside] * air["v"][inside, 0])))
-            times.append(self.run.times[i])
-        rate = (mom[-1] - mom[0]) / (times[-1] - times[0])
-        return float((np.mean(fin) - np.mean(fout) - rate) / (self.q * D))
+        particles in a slab ``slab`` spacings wide about its line (the wake's gas is a few spacings apart: 2
+        spacings gave 1.14-1.47 at three cuts where 8 give 1.32-1.33), averaged over the window's frames; the
+        mean over the ``cuts`` (D behind the disc's centre). The artificial viscous stress at the cut is left
+        out."""
+        est = []
+        for cut in cuts:
+            fin, fout, mom, times = [], [], [], []
+            for i in self.frames:
+                fr = self.run.frame(i)
+                c, air = fr["disc"]["x"][0], fr["air"]
+                x0 = c[0] - R - (billig(self.mach) + 1.0) * R - 4 * self.dx   # ahead of the bow shock
+                x1 = c[0] + cut * D
+                fin.append(_slab_flux(air, x0, 2 * self.dx))
+                fout.append(_slab_flux(air, x1, slab * self.dx))
+                inside = (air["x"][:, 0] > x0) & (air["x"][:, 0] < x1)
+                mom.append(float(np.sum(air["m"][inside] * air["v"][inside, 0])))
+                times.append(self.run.times[i])
+            rate = (mom[-1] - mom[0]) / (times[-1] - times[0])
+            est.append((np.mean(fin) - np.mean(fout) - rate) / (self.q * D))
+        return float(np.mean(est))
 
 
 def _mls_value(air, xw, nb):
@@ -535,13 +541,14 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
     return png
 
 
-def body_frame(run_files, outdir: Path, machs=MACHS, spacings=(16e-3, 8e-3, 4e-3)) -> int:
-    """Report (and plot) body-frame runs; without run files, run the scene at each Mach number and spacing."""
+def body_frame(run_files, outdir: Path, machs=MACHS, spacings=(16e-3, 8e-3, 4e-3), overrides=()) -> int:
+    """Report (and plot) body-frame runs; without run files, run the scene at each Mach number and spacing (with
+    ``overrides`` too)."""
     if not run_files:
         from quanta.workflows.study import Case, run_study
 
         for m in machs:
-            cases = [Case(f"M{m:g}-dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"] + mach_overrides(m))
+            cases = [Case(f"M{m:g}-dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}", *mach_overrides(m), *overrides])
                      for dx in spacings]
             done = run_study(BODY_FRAME, cases, outdir / f"body_frame_M{m:g}")
             run_files += [o.path for o in done if o.stable]
@@ -563,6 +570,8 @@ def main(argv=None):
     ap.add_argument("--outdir", default="gas_cylinder_runs", help="where --resolutions puts its runs")
     ap.add_argument("--body-frame", action="store_true", help="body_frame.toml runs (given, or at --machs and --spacings): "
                                                              "C_d three ways, Cp, stand-off, body_frame.png")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="with --body-frame: a scene override for every run, as quanta run --set")
     ap.add_argument("--machs", default=",".join(map(str, MACHS)), help="with --body-frame: Mach numbers (default "
                                                                          f"{','.join(map(str, MACHS))})")
     args = ap.parse_args(argv)
@@ -570,7 +579,7 @@ def main(argv=None):
         out = Path(args.outdir)
         out.mkdir(parents=True, exist_ok=True)
         spacings = tuple(float(v) * 1e-3 for v in args.spacings.split(","))
-        return body_frame(list(args.runs), out, tuple(float(m) for m in args.machs.split(",")), spacings)
+        return body_frame(list(args.runs), out, tuple(float(m) for m in args.machs.split(",")), spacings, args.set)
     if args.resolutions:
         spacings = tuple(float(v) * 1e-3 for v in args.spacings.split(","))
         done = resolutions(Path(args.outdir), spacings, long=args.long)

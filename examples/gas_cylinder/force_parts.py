@@ -3,10 +3,11 @@ wall pressure): run body_frame.toml, then, on the last state, take the x force o
 particles (their reaction from the pair loop) with every term, and again with the artificial viscosity's
 parameter row zeroed (the same state; only the pressure term is left between gas and boundary particles).
 
-    python examples/gas_cylinder/force_parts.py                                   # 8 mm, to 3.5 ms
+    python examples/gas_cylinder/force_parts.py                                   # 8 mm, to 24 D/U
     python examples/gas_cylinder/force_parts.py --set fluid.air.fill.spacing=0.016 --set run.end_time=3e-3
 
-A snapshot, not a time average: C_d = F / (0.5 rho U^2 2R), rho = 1.2 kg/m^3, U = 729.7 m/s, R = 0.1 m.
+A snapshot, not a time average: C_d = F / (0.5 rho U^2 2R), rho = 1.2 kg/m^3, U = 729.7 m/s (the scene's
+Mach 2.12), R = 0.1 m.
 """
 from __future__ import annotations
 
