@@ -2,10 +2,9 @@
 from __future__ import annotations
 
 import math
-
-import numpy as np
 from typing import ClassVar, Literal
 
+import numpy as np
 from pydantic import Field
 
 from quanta.component import Params

@@ -91,7 +91,7 @@ class Artificial(Viscosity):
 @njit(cache=True)
 def switch_alpha(divv, cs, h, prm):
     """A particle's alpha: alpha_min + (alpha_max - alpha_min) s / (1 + s), s = max(-div v, 0) h / (ell c)."""
-    s = max(-divv, 0.0) * h / (prm[3] * cs)
+    s = max(-divv, 0.0) * h / (prm[3] * cs + 1e-300)  # cs = 0 (no pressure): alpha_max where compressed
     return prm[4] + (prm[0] - prm[4]) * s / (1.0 + s)
 
 

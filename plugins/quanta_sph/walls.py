@@ -22,7 +22,6 @@ A wall component declares
 from __future__ import annotations
 
 import math
-
 from typing import ClassVar
 
 import numpy as np
@@ -243,10 +242,10 @@ def free_slip_state_velocity(vfx, vfy, rx, ry, vx_a, vy_a):
 @njit(cache=True)
 def carried_state(w, p, rx, ry, vx, vy, e, ra, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
     """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, or with prm[2] > 0.5 each fluid neighbour's own
-    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W, at least half of sum p_f W /
-    sum W; the velocity shown to viscous terms by prm[1]
-    (:data:`quanta_sph.hosting.WALL_VELOCITIES`): 0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free
-    slip (<v_f> with the particle's own normal part); the energy of the gas around it, sum e_f W / sum W."""
+    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W, at least half of
+    sum p_f W / sum W; the velocity shown to viscous terms by prm[1] (:data:`quanta_sph.hosting.WALL_VELOCITIES`):
+    0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free slip (<v_f> with the particle's own normal part);
+    the energy of the gas around it, sum e_f W / sum W."""
     if w > 0.0:
         if prm[2] > 0.5:  # at most halving the neighbours' mean: their accelerations spike where a shock hits
             pw = max((p + gx_a * rx + gy_a * ry - ra) / w, 0.5 * p / w)
@@ -268,7 +267,8 @@ class CarriedParams(Params):
 class CarriedWall(AdamiWall):
     """Adami-type boundary particles that a coupling law places in the fluid and moves with a body of
     another phase (its ``"boundary_particles"`` capability, :mod:`quanta_sph.hosting`): pressure extrapolated with the body's acceleration,
-    p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, no-slip velocity 2 v_w - <v_f>, the pressure
+    p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W (or each fluid neighbour's own), the no-slip velocity
+    2 v_w - <v_f> in viscous terms (or free slip, or the particle's own: the law's ``wall_velocity``), the pressure
     work and viscous work of the pair in the fluid's energy equation, and the pair force on the fluid
     kept apart (``a_carried``, applied over the next step) with its reaction gathered per boundary particle.
     Not a scene wall model: the SPH phase makes it for coupling laws with ``boundary_particles``."""
@@ -282,6 +282,6 @@ class CarriedWall(AdamiWall):
     state = staticmethod(carried_state)
 
     def passes(self) -> list[GatherPass]:
-        return [GatherPass("wall_state", type(self), "state", sums=tuple(t.adds[0][0] for t in EXTRAPOLATION) + ("e", "ra"),
-                           terms=EXTRAPOLATION + (ENERGY_SUM, FLUID_ACCELERATION_SUM), fields=(("e", "specific internal energy (J/kg)"),),
-                           slot="walls")]
+        terms = EXTRAPOLATION + (ENERGY_SUM, FLUID_ACCELERATION_SUM)
+        return [GatherPass("wall_state", type(self), "state", sums=tuple(t.adds[0][0] for t in terms), terms=terms,
+                           fields=(("e", "specific internal energy (J/kg)"),), slot="walls")]
