@@ -242,13 +242,13 @@ def free_slip_state_velocity(vfx, vfy, rx, ry, vx_a, vy_a):
 @njit(cache=True)
 def carried_state(w, p, rx, ry, vx, vy, e, ra, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
     """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, or with prm[2] > 0.5 each fluid neighbour's own
-    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W, at least half of
+    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W, within a factor 2 of
     sum p_f W / sum W; the velocity shown to viscous terms by prm[1] (:data:`quanta_sph.hosting.WALL_VELOCITIES`):
     0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free slip (<v_f> with the particle's own normal part);
     the energy of the gas around it, sum e_f W / sum W."""
     if w > 0.0:
-        if prm[2] > 0.5:  # at most halving the neighbours' mean: their accelerations spike where a shock hits
-            pw = max((p + gx_a * rx + gy_a * ry - ra) / w, 0.5 * p / w)
+        if prm[2] > 0.5:  # within a factor 2 of the neighbours' mean: their accelerations spike where a shock hits
+            pw = min(max((p + gx_a * rx + gy_a * ry - ra) / w, 0.5 * p / w), 2.0 * p / w)
         else:
             pw = (p + (gx_a - awx_a) * rx + (gy_a - awy_a) * ry) / w
         if prm[1] < 0.5:

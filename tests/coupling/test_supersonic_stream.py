@@ -78,3 +78,8 @@ def test_pressure_extrapolated_with_the_fluids_acceleration_or_the_bodys():
         prm = np.array([0.0, 2.0, mode])
         ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], a_body[0], a_body[1], prm)
         assert ok and pw == pytest.approx(p + rho * (g - a) @ r, rel=1e-12)
+    # the fluid's accelerations spike where a shock hits: its extrapolation stays within a factor 2 of the mean
+    for a_spike, bound in ((np.array([1e7, 0.0]), 2.0), (np.array([-1e7, 0.0]), 0.5)):
+        sums["ra"] = rho * (a_spike @ r) * W
+        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], 0.0, 0.0, np.array([0.0, 2.0, 1.0]))
+        assert pw == pytest.approx(bound * p)
