@@ -29,9 +29,11 @@ CASES = {
     "buoyancy": ("examples/buoyancy/scene.toml", []),                                 # carried boundary particles
     # gas, heat, carried particles, varying h, zones (the paper's moving disc adds only its repulsive walls, which
     # the channel below has: left out of the default suite for its compile time; every example passed, docs/design.md)
-    # the frozen templates' carried walls know two wall velocities: "body" (free slip is the declared finish's)
+    # the frozen templates' carried walls know two wall velocities, "body" and "no_slip", and the body's acceleration
+    # (free slip and the fluid's acceleration are the declared finish's)
     "body_frame": ("examples/gas_cylinder/body_frame.toml", ["fluid.air.fill.spacing=0.016",
-                                                               'coupling.0.wall_velocity="body"']),
+                                                               'coupling.0.wall_velocity="body"',
+                                                               'coupling.0.pressure_extrapolation="body"']),
     "channel_xsph": (None, ['sph.velocity_correction={name = "xsph"}', 'wall.bottom.model={name = "free_slip"}',
                             'wall.top.model={name = "repulsive"}',
                             'sph.density={name = "continuity", shepard_every = 2}']),  # the Shepard filter
