@@ -1022,6 +1022,8 @@ class SPHRuntime(Phase):
         row[0, 0] = 1.0 if clamp_negative else 0.0
         row[0, 1] = velocity_code  # hosting.WALL_VELOCITIES
         row[0, 2] = pressure_code  # hosting.PRESSURE_EXTRAPOLATIONS
+        if pressure_code > 0.5:  # the walls pass reads the fluid's accelerations of the last step: they follow the rows
+            self.permuted += [k for k in ("a", "a_carried") if k not in self.permuted]
         self.set_prm = np.vstack([np.pad(self.set_prm, ((0, 0), (0, width - self.set_prm.shape[1]))), row])
         self.set_prm_rows.append(row[0])
         self.deleted = np.append(self.deleted, 0)
