@@ -270,14 +270,6 @@ def measured(mach: float, tol: float = 0.05):
     return float(cd.mean()), float(cd.min()), float(cd.max()), len(cd)
 
 
-def measured_cp():
-    """(theta in degrees, Cp faired, Cp symbols) at M 1.98 (NACA TN 2960 fig. 5(c))."""
-    a = np.loadtxt(HERE / "cylinder_supersonic_cp_M1.98.csv", delimiter=",", comments="#", skiprows=1 + sum(
-        1 for line in open(HERE / "cylinder_supersonic_cp_M1.98.csv") if line.startswith("#")) - sum(
-        1 for line in open(HERE / "cylinder_supersonic_cp_M1.98.csv") if line.startswith("#")))
-    return a[:, 0], a[:, 1], a[:, 2]
-
-
 def normal_shock_density_ratio(mach: float) -> float:
     return (GAMMA + 1) * mach**2 / ((GAMMA - 1) * mach**2 + 2)
 
