@@ -82,26 +82,25 @@ def drag(run_file):
     return 0.5 * (t[1:] + t[:-1]), cd_t, -_impulse_cd(t, j, w)
 
 
-def _impulse_cd(t, j, w):
-    """C_d of the force along +x over the window w (s), from its exact impulse j(t) (N s/m)."""
+def _impulse_cd(t, j, w, q=Q):
+    """C_d of the force along +x over the window w (s), from its exact impulse j(t) (N s/m); ``q``: the force of
+    C_d 1 (N/m)."""
     j0, j1 = np.interp(w, t, j)
-    return float((j1 - j0) / (w[1] - w[0]) / Q)
+    return float((j1 - j0) / (w[1] - w[0]) / q)
 
 
-def _stand_off(run_file, direction):
-    """(t, bow-shock stand-off / R) at each frame after t = 0: the shock is the gas particle farthest from the
-    disc on the side the gas comes from (``direction`` +1: ahead of a disc moving along +x; -1: upstream of a
-    fixed disc in a stream along +x), within dx of its axis, at more than twice the ambient density."""
-    import quanta
-
-    run = quanta.load(run_file)
+def _stand_off(run, direction, threshold=2.0 * RHO):
+    """(t, bow-shock stand-off / R) at each frame after t = 0 of a loaded run: the shock is the gas particle
+    farthest from the disc on the side the gas comes from (``direction`` +1: ahead of a disc moving along +x;
+    -1: upstream of a fixed disc in a stream along +x), within dx of its axis, denser than ``threshold``
+    (default twice the ambient density)."""
     dx = float(np.sqrt(run.frame(0)["air"]["m"][0] / RHO))
     rows = []
     for i in range(1, len(run)):
         fr = run.frame(i)
         c = fr["disc"]["x"][0]
         x, rho = fr["air"]["x"], fr["air"]["rho"]
-        ahead = (np.abs(x[:, 1] - c[1]) < dx) & (direction * (x[:, 0] - c[0]) > 0) & (rho > 2.0 * RHO)
+        ahead = (np.abs(x[:, 1] - c[1]) < dx) & (direction * (x[:, 0] - c[0]) > 0) & (rho > threshold)
         if ahead.any():
             rows.append((run.times[i], (float(np.max(direction * (x[ahead, 0] - c[0]))) - R) / R))
     return rows
@@ -109,7 +108,9 @@ def _stand_off(run_file, direction):
 
 def stand_off(run_file):
     """(travel in diameters, bow-shock stand-off / R) at each frame after t = 0 of the moving disc."""
-    return [(V * t / D, s) for t, s in _stand_off(run_file, +1)]
+    import quanta
+
+    return [(V * t / D, s) for t, s in _stand_off(quanta.load(run_file), +1)]
 
 
 def billig(mach: float) -> float:
@@ -299,14 +300,14 @@ class Stream:
         self.frames = [i for i, t in enumerate(self.run.times) if t >= self.window[0] * (1 - 1e-9)]
         h = self.run.history
         self.t, self.j = np.asarray(h["time"]), np.asarray(h["disc.coupling_impulse_x"])
+        self._cp = {}  # wall_cp by angle step: its fits are the slow part of the figures
 
     def cd(self, a=None, b=None) -> float:
         """C_d of the coupling force over [a, b] (s; default the window), from its exact impulse."""
         a, b = (self.window if a is None else (a, b))
         if self.t[-1] < b * (1 - 1e-9):
             return float("nan")
-        j0, j1 = np.interp([a, b], self.t, self.j)
-        return float((j1 - j0) / (b - a) / (self.q * D))
+        return _impulse_cd(self.t, self.j, (a, b), self.q * D)
 
     def thirds(self):
         """C_d over the second and the last third of the window (their difference: how steady it is)."""
@@ -323,16 +324,7 @@ class Stream:
     def stand_off(self):
         """(t, stand-off / R) per frame after t = 0: the gas particle farthest upstream of the disc within dx of
         its axis whose density is above half way to the normal shock's."""
-        thr = RHO * (1 + 0.5 * (normal_shock_density_ratio(self.mach) - 1))
-        rows = []
-        for i in range(1, len(self.run)):
-            fr = self.run.frame(i)
-            c = fr["disc"]["x"][0]
-            x, rho = fr["air"]["x"], fr["air"]["rho"]
-            up = (np.abs(x[:, 1] - c[1]) < self.dx) & (x[:, 0] < c[0]) & (rho > thr)
-            if up.any():
-                rows.append((self.run.times[i], (c[0] - float(x[up, 0].min()) - R) / R))
-        return rows
+        return _stand_off(self.run, -1, RHO * (1 + 0.5 * (normal_shock_density_ratio(self.mach) - 1)))
 
     def steady_stand_off(self):
         """(mean, min, max) of the stand-off / R over the window's frames."""
@@ -343,6 +335,11 @@ class Stream:
         """(theta in degrees from the front stagnation point, Cp) on the rim r = R, from the gas alone: at each
         point a kernel-weighted linear fit (moving least squares, the gas particles within 2h) of the gas
         pressure, evaluated at the point; both halves and the window's frames averaged."""
+        if step_deg not in self._cp:
+            self._cp[step_deg] = self._fit_wall_cp(step_deg)
+        return self._cp[step_deg]
+
+    def _fit_wall_cp(self, step_deg):
         from scipy.spatial import cKDTree
 
         th = np.radians(np.arange(0.0, 180.0 + 1e-9, step_deg))
@@ -374,21 +371,18 @@ class Stream:
         spacings gave 1.14-1.47 at three cuts where 8 give 1.32-1.33), averaged over the window's frames; the
         mean over the ``cuts`` (D behind the disc's centre). The artificial viscous stress at the cut is left
         out."""
-        est = []
-        for cut in cuts:
-            fin, fout, mom, times = [], [], [], []
-            for i in self.frames:
-                fr = self.run.frame(i)
-                c, air = fr["disc"]["x"][0], fr["air"]
-                x0 = c[0] - R - (billig(self.mach) + 1.0) * R - 4 * self.dx   # ahead of the bow shock
-                x1 = c[0] + cut * D
-                fin.append(_slab_flux(air, x0, 2 * self.dx))
-                fout.append(_slab_flux(air, x1, slab * self.dx))
-                inside = (air["x"][:, 0] > x0) & (air["x"][:, 0] < x1)
-                mom.append(float(np.sum(air["m"][inside] * air["v"][inside, 0])))
-                times.append(self.run.times[i])
-            rate = (mom[-1] - mom[0]) / (times[-1] - times[0])
-            est.append((np.mean(fin) - np.mean(fout) - rate) / (self.q * D))
+        fin, fout, mom, times = [], [], [], []   # per frame; fout and mom per cut
+        for i in self.frames:
+            fr = self.run.frame(i)
+            c, air = fr["disc"]["x"][0], fr["air"]
+            x0 = c[0] - R - (billig(self.mach) + 1.0) * R - 4 * self.dx   # ahead of the bow shock
+            fin.append(_slab_flux(air, x0, 2 * self.dx))
+            fout.append([_slab_flux(air, c[0] + cut * D, slab * self.dx) for cut in cuts])
+            inside = [(air["x"][:, 0] > x0) & (air["x"][:, 0] < c[0] + cut * D) for cut in cuts]
+            mom.append([float(np.sum(air["m"][k] * air["v"][k, 0])) for k in inside])
+            times.append(self.run.times[i])
+        rate = (np.array(mom[-1]) - np.array(mom[0])) / (times[-1] - times[0])
+        est = (np.mean(fin) - np.mean(fout, axis=0) - rate) / (self.q * D)
         return float(np.mean(est))
 
 
@@ -446,7 +440,7 @@ def stream_figures(run_file) -> dict:
     second, last = s.thirds()
     so, so_lo, so_hi = s.steady_stand_off()
     front, rear = s.wall_cd()
-    out = {"file": s.file, "mach": s.mach, "dx": s.dx, "wall": run_time(run_file), "cd": cd,
+    out = {"file": s.file, "stream": s, "mach": s.mach, "dx": s.dx, "wall": run_time(run_file), "cd": cd,
            "error": cd / mean - 1, "measured": (mean, lo, hi, n), "thirds": (second, last),
            "steady": last / second - 1, "stand_off": (so, so_lo, so_hi), "billig": billig(s.mach),
            "wall_pressure": front + rear, "wall_front": front, "wall_rear": rear, "momentum": s.momentum_cd()}
@@ -481,7 +475,7 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(2, 2, figsize=(12, 9))
-    last = Stream(figs[-1]["file"])
+    last = figs[-1]["stream"]
     fr = last.run.frame(-1)
     air, disc = fr["air"], fr["disc"]
     sc = ax[0, 0].scatter(air["x"][:, 0], air["x"][:, 1], c=air["rho"] / RHO, s=0.3, cmap="viridis", vmin=0,
@@ -495,7 +489,7 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
                        f"rho / rho_inf (dotted: Billig's stand-off)", fontsize=9)
     fig.colorbar(sc, ax=ax[0, 0], fraction=0.03)
     for k, f in enumerate(figs):
-        s = Stream(f["file"])
+        s = f["stream"]
         t, cd = s.cd_history()
         ax[0, 1].plot(t, cd, lw=0.8, label=f"M {s.mach:.2f}, {s.dx * 1e3:g} mm: {f['cd']:.3f}")
     ax[0, 1].axvspan(*BODY_WINDOW_DU, color="0.9")
@@ -512,7 +506,7 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
     ax[1, 0].plot(th, symbols, "ks", mfc="none", label="symbols")
     for f in figs:
         if "cp_rms" in f:
-            s = Stream(f["file"])
+            s = f["stream"]
             deg, cp = s.wall_cp()
             ax[1, 0].plot(deg, cp, lw=1, label=f"quanta {s.dx * 1e3:g} mm (RMS 0-90: {f['cp_rms'][0]:.3f})")
     ax[1, 0].set_xlabel("theta (degrees from the stagnation point)")

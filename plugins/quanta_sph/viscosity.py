@@ -27,9 +27,12 @@ class Viscosity(Component):
     role = "viscosity"
 
     def pair_terms(self) -> list[PairTerm]:
-        return [PairTerm(f"viscosity.{self.name}", type(self), "accel", returns=("fvx", "fvy"),
-                         adds=(("acc.x", "fvx"), ("acc.y", "fvy")), on=frozenset({"fluid", "wall", "carried"}),
-                         prm="visc_prm", order=60)]
+        return [self.accel_term("accel", f"viscosity.{self.name}", {"fluid", "wall", "carried"})]
+
+    def accel_term(self, attr: str, name: str, on) -> PairTerm:
+        """The pair term of the acceleration function ``attr``, between a and the neighbour classes ``on``."""
+        return PairTerm(name, type(self), attr, returns=("fvx", "fvy"), adds=(("acc.x", "fvx"), ("acc.y", "fvy")),
+                        on=frozenset(on), prm="visc_prm", order=60)
 
 
 @njit(cache=True)
@@ -138,11 +141,8 @@ class SwitchedArtificial(Viscosity):
         return np.array([p.alpha_max, p.beta_over_alpha * p.alpha_max, p.eta**2, p.ell, p.alpha_min])
 
     def pair_terms(self) -> list[PairTerm]:
-        return [PairTerm(f"viscosity.{self.name}", type(self), "accel", returns=("fvx", "fvy"),
-                         adds=(("acc.x", "fvx"), ("acc.y", "fvy")), on=frozenset({"fluid"}), prm="visc_prm", order=60),
-                PairTerm(f"viscosity.{self.name}.walls", type(self), "wall_accel", returns=("fvx", "fvy"),
-                         adds=(("acc.x", "fvx"), ("acc.y", "fvy")), on=frozenset({"wall", "carried"}), prm="visc_prm",
-                         order=60), DIVERGENCE]
+        return [self.accel_term("accel", f"viscosity.{self.name}", {"fluid"}),
+                self.accel_term("wall_accel", f"viscosity.{self.name}.walls", {"wall", "carried"}), DIVERGENCE]
 
 
 # ---- XSPH velocity correction (Monaghan 1992) -----------------------------------------
