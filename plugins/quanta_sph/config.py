@@ -160,6 +160,16 @@ class SPHLimits(Params):
                                "is a splash particle, out of the liquid: "
                                "when its density falls below min_density_ratio it is reset to its fluid's rho0 (a droplet "
                                "at rest pressure; an event says so) and the run goes on; 0: every particle is checked (-)")
+    vacuum_fill: float | None = Field(None, ge=0, lt=1, description="a gas (an EOS that needs the energy equation) "
+                                      "may not tear: a gas particle whose kernel is less full than this in its emptiest "
+                                      "direction (the smaller eigenvalue of sum_b V_b (-F_ab) r_ab r_ab^T: 1 inside the "
+                                      "gas, about 0.5 at a free surface, 0 with no neighbour along some direction; "
+                                      "checked every 10 steps, away from walls outside the sums and open-boundary "
+                                      "zones) means a vacuum opened beside it, which SPH cannot represent: the run "
+                                      "stops with a message. Measured on Toro's 123 problem (examples/shock_tube): a "
+                                      "velocity jump dips it to 0.41-0.46 as it starts, a rarefaction SPH holds to "
+                                      "0.21, one that tears falls to 0.01. Default 0.15 for a gas, 0 (not checked) for "
+                                      "a liquid, whose free surfaces are real (-)")
     max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run (-)")
     max_mach: float = Field(1.0, gt=0, description="|v| / c0 above this stops the run (weakly compressible flow) (-)")
     # min_density_ratio < max_density_ratio is checked in validate_sph, so that the problem names
@@ -192,7 +202,7 @@ class SPHTable(Params):
     time_step: SPHTimeStep = Field(default_factory=SPHTimeStep,
                                    description="safety factors of the adaptive step, {cfl, viscous, force}")
     limits: SPHLimits = Field(default_factory=SPHLimits,
-                              description="blow-up limits, {min_density_ratio, max_density_ratio, max_mach, splash_fill}")
+                              description="blow-up limits, {min_density_ratio, max_density_ratio, max_mach, splash_fill, vacuum_fill}")
 
 
 SLOTS = ("kernel", "density", "density_diffusion", "eos", "pressure_gradient", "viscosity", "velocity_correction", "energy", "heat", "shifting", "smoothing_length")

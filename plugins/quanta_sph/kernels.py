@@ -24,6 +24,15 @@ class Kernel(Component):
     #: the h/dx range over which a lattice sum of W is 1 to 0.5 % (conformance-tested)
     h_over_dx_range: ClassVar[tuple[float, float]] = (1.2, 2.0)
 
+    @property
+    def line_density(self) -> float:
+        """h times the integral of W along a line through its centre, int W(|y|, h) dy (-): a line of particles of
+        mass m spaced s has the summation density (m / s) line_density / h on it.  Where a gas expands along one
+        direction only, its particles stay spaced dx across it and a lone line's density, (line_density /
+        h_over_dx)^2 of the density it started at when h = h_over_dx sqrt(m / rho), is as low as they go."""
+        y = (np.arange(4000) + 0.5) * (self.support / 4000)
+        return float(2.0 * np.sum(self.W_ref(y, 1.0)) * (self.support / 4000))
+
     @staticmethod
     def W_ref(r, h):  # pragma: no cover - abstract
         raise NotImplementedError

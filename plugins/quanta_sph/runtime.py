@@ -60,6 +60,7 @@ OPTIONAL_SLOTS = (
 )
 _EMPTY2 = np.zeros((1, 2))
 _EMPTY1 = np.zeros(1)
+_EMPTY_INT = np.zeros(1, np.int32)
 
 
 class SPHRuntime(Phase):
@@ -133,6 +134,9 @@ class SPHRuntime(Phase):
         self.ts = core.time_step              # generic bounds: fixed, max
         self.factors = cfg.table.time_step    # this phase's safety factors: cfl, viscous, force
         self.limits_cfg = cfg.table.limits
+        vf = self.limits_cfg.vacuum_fill
+        #: a gas may not tear (check_vacuum): the kernel fill below which a vacuum has opened (0: not checked)
+        self.vacuum_fill = (self.VACUUM_FILL if self.eos.needs_energy else 0.0) if vf is None else vf
 
     def _init_materials(self, fluids):
         """Materials: one per fluid."""
@@ -293,7 +297,7 @@ class SPHRuntime(Phase):
             self.kernel, self.density, self.eos, self.viscosity, self.wall_models, self.body_force, self.xsph,
             self.energy, self.heat, self.shifting, variable_h=self.smoothing is not None,
             pressure_gradient=self.pressure_gradient, diffusion=self.diffusion, zones=bool(cfg.zones),
-            materials=len(cfg.fluids), extra=self.extra)
+            materials=len(cfg.fluids), extra=self.extra, isotropy=self.vacuum_fill > 0)
         self._rows = {type(c): np.asarray(c.prm(), np.float64) for c in self.extra}
         self.source = source
         self.loops = Loops.generated(source, depends_on=deps + [I, neighbour_cell], prefix="quanta_sph")
@@ -822,9 +826,16 @@ class SPHRuntime(Phase):
             dt = min(dt, ts.max)
         return dt
 
+    #: steps between two vacuum checks (a tear opens over tens of steps; the check costs about one density pass)
+    VACUUM_EVERY = 10
+    #: a gas's default [sph].limits.vacuum_fill (its description: what was measured)
+    VACUUM_FILL = 0.25
+
     def check(self, step: int, time: float) -> list[str]:
         st = self.store
         lim = self.limits_cfg
+        if self.vacuum_fill > 0 and step % self.VACUUM_EVERY == 0:
+            self.check_vacuum(step, time)
         events = []
         while True:
             code, i = I.health(st["x"], st["v"], st["rho"], st["kind"], self.evolves, st["mat"], self.rho0, self.c0,
@@ -842,6 +853,38 @@ class SPHRuntime(Phase):
                           f"[sph].limits.min_density_ratio = {lim.min_density_ratio:g} x rho0, reset to rho0 = {rho0:g}")
             st["rho"][i] = rho0
             self._pressure()  # the frame written after this check shows the reset particle's pressure
+
+    def kernel_isotropy(self) -> np.ndarray:
+        """Per particle, how full its kernel is in its emptiest direction (codegen.KERNEL_ISOTROPY; 2 where not
+        judged)."""
+        st = self.store
+        out = np.empty(st["x"].shape[0])
+        self.mod.kernel_isotropy(*self._grid_args(), st["x"], st["rho"], st["m"], st["kind"], self.in_sums,
+                                 st["zone"] if self.zones is not None else _EMPTY_INT, out)
+        return out
+
+    def check_vacuum(self, step: int, time: float) -> None:
+        """Stop the run where the gas has torn: a vacuum beside a gas particle, which SPH cannot represent."""
+        fill = self.kernel_isotropy()
+        i = int(np.argmin(fill))
+        if fill[i] >= self.vacuum_fill:
+            return
+        st = self.store
+        mat = int(st["mat"][i])
+        x = st["x"][i]
+        rho = float(st["rho"][i])
+        eta = self.cfg.table.h_over_dx
+        floor = (self.kernel.line_density / eta) ** 2
+        raise SimulationError(
+            f"a vacuum opened in the gas at step {step}, t = {time:.6g} s: particle set "
+            f"{st.sets[int(st['set'][i])].name!r}, particle id {int(st['id'][i])} at x = ({x[0]:.4g}, {x[1]:.4g}) m "
+            f"(density {rho:.4g} kg/m^3, {rho / self.rho0[mat]:.3g} x rho0) has its kernel {fill[i]:.2f} full in its "
+            f"emptiest direction, below [sph].limits.vacuum_fill = {self.vacuum_fill:g}. The gas is expanding toward "
+            "a vacuum faster than the particles can follow: SPH cannot represent it, and going on would be wrong "
+            f"physics. In a planar expansion the particles' density stops at about {floor:.2g} of where it started "
+            f"({self.kernel.name}, h_over_dx = {eta:g}; it falls as 1 / h_over_dx^2) and the gas tears beyond it "
+            "(measured on Toro's 123 problem: examples/shock_tube/README.md). A finer spacing does not help; a larger "
+            "[sph].h_over_dx does, or a flow that keeps its density above that limit.")
 
     def kernel_fill(self, i: int) -> float:
         """How full of liquid particle ``i``'s kernel is: sum of m_b / rho0_b W(r_ab, h) over the fluid particles b
