@@ -415,10 +415,12 @@ def measured_cp():
 
 
 def run_time(run_file) -> float:
-    """The run's wall time (s), from the last line of its log that states it (nan if none does)."""
+    """The run's wall time (s) from its log: the last figure it states, summed over the parts of a resumed run
+    (nan if none does)."""
     log = Path(f"{run_file}.log")
-    found = re.findall(r"([0-9.]+) s wall", log.read_text()) if log.exists() else []
-    return float(found[-1]) if found else float("nan")
+    parts = log.read_text().split("resumed at step") if log.exists() else []
+    walls = [re.findall(r"([0-9.]+) s wall", part) for part in parts]
+    return float(sum(float(w[-1]) for w in walls if w)) if any(walls) else float("nan")
 
 
 def cp_rms(stream: Stream) -> tuple[float, float]:

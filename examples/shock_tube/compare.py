@@ -239,15 +239,21 @@ def hard(outdir: Path, cases=None):
 
 
 def plot_hard(done, png):
-    """The finest held run of each case on its grid against the exact density, and a stopped one's last frame."""
+    """The finest run of each case that reached its end, on its grid against the exact density; of a case
+    stopped at every spacing, the run that went farthest (its last frame)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    def better(o, than):
+        if o.errors["reached"] != than.errors["reached"]:
+            return o.errors["reached"]
+        return o.case.meta["dx"] < than.case.meta["dx"] if o.errors["reached"] else o.errors["t"] > than.errors["t"]
+
     finest = {}
     for o in done:
-        if o.errors and (o.case.label not in finest or o.case.meta["dx"] < finest[o.case.label].case.meta["dx"]):
+        if o.errors and (o.case.label not in finest or better(o, finest[o.case.label])):
             finest[o.case.label] = o
     shown = [finest[k] for k in ("strong shock", "-1.25 | 1.25, h = 2 dx", "-1.5 | 1.5, h = 3 dx", "-2 | 2, h = 2 dx")
              if k in finest]
@@ -256,7 +262,7 @@ def plot_hard(done, png):
         e = o.errors
         ax.plot(e["xs"], e["rho_exact"], "k-", lw=1, label="exact")
         ax.plot(e["xs"], e["rho_grid"], "C0.", ms=3, label="quanta SPH (grid)")
-        state = "" if e["reached"] else f", stopped: a vacuum opened"
+        state = "" if e["reached"] else ", stopped: a vacuum opened"
         ax.set_title(f"{o.case.label}, dx {o.case.meta['dx']:g}\nt = {e['t']:.3g}{state}; L1 {e['rho']:.4f}", fontsize=9)
         ax.set_xlabel("x")
     axes[0][0].set_ylabel("density")

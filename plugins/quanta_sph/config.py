@@ -166,9 +166,10 @@ class SPHLimits(Params):
                                       "gas, about 0.5 at a free surface, 0 with no neighbour along some direction; "
                                       "checked every 10 steps, away from walls outside the sums and open-boundary "
                                       "zones) means a vacuum opened beside it, which SPH cannot represent: the run "
-                                      "stops with a message. Measured on Toro's 123 problem (examples/shock_tube): a "
-                                      "velocity jump dips it to 0.41-0.46 as it starts, a rarefaction SPH holds to "
-                                      "0.21, one that tears falls to 0.01. Default 0.15 for a gas, 0 (not checked) for "
+                                      "stops with a message. Measured (examples/shock_tube, Toro's 123 problem): a sharp "
+                                      "velocity jump dips it to 0.41-0.46 as it starts, the gas cylinder's impulsive start "
+                                      "to 0.36, a rarefaction that holds stays at 0.49 or more, one that tears falls below "
+                                      "0.25 before a gap shows and on to 0. Default 0.25 for a gas, 0 (not checked) for "
                                       "a liquid, whose free surfaces are real (-)")
     max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run (-)")
     max_mach: float = Field(1.0, gt=0, description="|v| / c0 above this stops the run (weakly compressible flow) (-)")

@@ -884,7 +884,8 @@ class SPHRuntime(Phase):
             f"physics. In a planar expansion the particles' density stops at about {floor:.2g} of where it started "
             f"({self.kernel.name}, h_over_dx = {eta:g}; it falls as 1 / h_over_dx^2) and the gas tears beyond it "
             "(measured on Toro's 123 problem: examples/shock_tube/README.md). A finer spacing does not help; a larger "
-            "[sph].h_over_dx does, or a flow that keeps its density above that limit.")
+            "[sph].h_over_dx lowers the limit; a sharp velocity jump in the initial state tears the gas as it starts "
+            "(smooth it over a spacing, e.g. with tanh). [sph].limits.vacuum_fill = 0 lets the run go on.")
 
     def kernel_fill(self, i: int) -> float:
         """How full of liquid particle ``i``'s kernel is: sum of m_b / rho0_b W(r_ab, h) over the fluid particles b
