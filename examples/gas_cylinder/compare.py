@@ -243,7 +243,8 @@ MACHS = (1.48, 1.98, 2.90)
 #: the averaging window, in D/U after the impulsive start: the drag and the stand-off are steady there at every
 #: Mach number of MACHS (the bow shock of M 1.48 stands off 3.3 R and takes longest); the run ends at its end
 BODY_WINDOW_DU = (12.0, 24.0)
-WAKE_CUTS = (1.5, 2.25, 3.0)   # D behind the disc's centre: the downstream cuts of the momentum balance
+WAKE_CUTS = (1.0, 1.5)   # D behind the disc's centre: the downstream cuts of the momentum balance (farther,
+FAR_CUTS = (2.25, 3.0)   # reported too: the strip's momentum there changes by 5-17 % of the force over the window)
 
 
 def speed(mach: float) -> float:
@@ -301,6 +302,8 @@ class Stream:
         h = self.run.history
         self.t, self.j = np.asarray(h["time"]), np.asarray(h["disc.coupling_impulse_x"])
         self._cp = {}  # wall_cp by angle step: its fits are the slow part of the figures
+        self.h_over_dx = float(self.run.scene()["sph"].get("h_over_dx", 1.3))
+        self.forces = PairForces.of_run(self.run)
 
     def cd(self, a=None, b=None) -> float:
         """C_d of the coupling force over [a, b] (s; default the window), from its exact impulse."""
@@ -363,27 +366,115 @@ class Stream:
         back = th >= 0.5 * np.pi - 1e-9
         return float(np.trapezoid(f[half], th[half])), float(np.trapezoid(f[back], th[back]))
 
-    def momentum_cd(self, cuts=WAKE_CUTS, slab=8.0):
+    def momentum_cd(self, cuts=WAKE_CUTS, slab=8.0, per_cut=False):
         """C_d from the gas's momentum balance on the strip between the free stream ahead of the bow shock and a
-        cut behind the disc (top and bottom periodic: nothing crosses them): F = int (p + rho u^2) dy upstream
-        minus the same at the cut minus the rate of change of the strip's x momentum, each flux from the
-        particles in a slab ``slab`` spacings wide about its line (the wake's gas is a few spacings apart: 2
-        spacings gave 1.14-1.47 at three cuts where 8 give 1.32-1.33), averaged over the window's frames; the
-        mean over the ``cuts`` (D behind the disc's centre). The artificial viscous stress at the cut is left
-        out."""
+        cut behind the disc (top and bottom periodic: nothing crosses them): F = the x momentum flux through the
+        upstream line minus that through the cut minus the rate of change of the strip's x momentum. A line's
+        flux: the SPH pair forces across it (pressure and artificial viscosity, PairForces) plus int rho u^2 dy
+        from the particles in a slab ``slab`` spacings wide about it (the wake's gas is a few spacings apart);
+        averaged over the window's frames; the rate: a straight-line fit through the window's frames. The mean
+        over the ``cuts`` (D behind the disc's centre), or each cut's (``per_cut``) with the rate's share."""
         fin, fout, mom, times = [], [], [], []   # per frame; fout and mom per cut
         for i in self.frames:
             fr = self.run.frame(i)
             c, air = fr["disc"]["x"][0], fr["air"]
             x0 = c[0] - R - (billig(self.mach) + 1.0) * R - 4 * self.dx   # ahead of the bow shock
-            fin.append(_slab_flux(air, x0, 2 * self.dx))
-            fout.append([_slab_flux(air, c[0] + cut * D, slab * self.dx) for cut in cuts])
+            fin.append(self.forces.line_flux(air, x0, 2 * self.dx))
+            fout.append([self.forces.line_flux(air, c[0] + cut * D, slab * self.dx) for cut in cuts])
             inside = [(air["x"][:, 0] > x0) & (air["x"][:, 0] < c[0] + cut * D) for cut in cuts]
             mom.append([float(np.sum(air["m"][k] * air["v"][k, 0])) for k in inside])
             times.append(self.run.times[i])
-        rate = (np.array(mom[-1]) - np.array(mom[0])) / (times[-1] - times[0])
+        rate = np.polyfit(np.asarray(times), np.asarray(mom), 1)[0]
         est = (np.mean(fin) - np.mean(fout, axis=0) - rate) / (self.q * D)
+        if per_cut:
+            return [(cut, float(e), float(r / (self.q * D))) for cut, e, r in zip(cuts, est, rate)]
         return float(np.mean(est))
+
+    def contour_cd(self, width=4.0):
+        """C_d from the gas's own stress next to the wall: the momentum balance of the gas inside the circle
+        r = R + h_w + h_g about the disc's centre (h_w the boundary particles' h, h_g the largest of the gas within
+        20 spacings of the wall: no gas outside it reaches a boundary particle), F = -(the pair forces of the gas
+        inside on the gas outside + the momentum flux rho u (u.n) through the circle, from an annulus ``width``
+        spacings wide + the rate of change of the momentum inside), averaged over the window's frames."""
+        hw = self.h_over_dx * self.dx
+        flux, mom, times = [], [], []
+        for i in self.frames:
+            fr = self.run.frame(i)
+            c, air = fr["disc"]["x"][0], fr["air"]
+            d = air["x"] - c
+            r = np.hypot(d[:, 0], d[:, 1])
+            rc = R + hw + float(air["h"][r < R + 20 * self.dx].max())
+            inside = r < rc
+            f = float(self.forces.across(air, inside, np.abs(r - rc) < self.forces.support * float(air["h"].max()))[0])
+            ring = np.abs(r - rc) < 0.5 * width * self.dx
+            un = np.sum(air["v"][ring] * d[ring], axis=1) / r[ring]
+            flux.append(f + float(np.sum(air["m"][ring] * air["v"][ring, 0] * un)) / (width * self.dx))
+            mom.append(float(np.sum(air["m"][inside] * air["v"][inside, 0])))
+            times.append(self.run.times[i])
+        rate = np.polyfit(np.asarray(times), np.asarray(mom), 1)[0]
+        return float(-(np.mean(flux) + rate) / (self.q * D))
+
+
+class PairForces:
+    """The SPH pair force of a scene's gas (its pressure gradient, symmetric form, and its artificial viscosity,
+    Monaghan & Gingold) for sums over pairs: the kernel, the viscosity's (alpha, beta, eta^2) or None, and the
+    strip's periodic height (y0, ly)."""
+
+    def __init__(self, kernel, visc, y0, ly):
+        self.kernel, self.visc, self.y0, self.ly = kernel, visc, y0, ly
+        self.support = float(kernel.support)
+
+    @classmethod
+    def of_run(cls, run):
+        from quanta.registry import Registry
+
+        sph, box = run.scene()["sph"], run.scene()["domain"]["box"]
+        v = sph.get("viscosity") or {}
+        visc = ((float(v.get("alpha", 1.0)), float(v.get("beta", 2.0)), float(v.get("eta", 0.1)) ** 2)
+                if v.get("name") == "artificial" else None)
+        return cls(Registry().get("kernel", sph["kernel"]["name"]), visc, float(box[1][0]), float(box[1][1] - box[1][0]))
+
+    def across(self, air, inside, band):
+        """(x, y) force (N/m) the gas particles where ``inside`` holds exert on the others, summed over the pairs
+        within the kernel's support that straddle the boundary between them, among the particles of ``band``."""
+        from scipy.spatial import cKDTree
+
+        idx = np.nonzero(band)[0]
+        x, h = air["x"], air["h"]
+        pts = np.column_stack([x[idx, 0] - x[idx, 0].min(), np.mod(x[idx, 1] - self.y0, self.ly)])
+        pairs = cKDTree(pts, boxsize=[1e6, self.ly]).query_pairs(self.support * float(h[idx].max()),
+                                                                  output_type="ndarray")
+        a, b = idx[pairs[:, 0]], idx[pairs[:, 1]]
+        keep = inside[a] != inside[b]
+        a, b = a[keep], b[keep]
+        a, b = np.where(inside[a], a, b), np.where(inside[a], b, a)   # a inside, b outside
+        dx = x[b] - x[a]
+        dx[:, 1] -= self.ly * np.round(dx[:, 1] / self.ly)
+        r2 = np.sum(dx * dx, axis=1)
+        hp = 0.5 * (h[a] + h[b])
+        near = r2 < (self.support * hp) ** 2
+        a, b, dx, r2, hp = a[near], b[near], dx[near], r2[near], hp[near]
+        r = np.sqrt(r2)
+        F = self.kernel.dWdr_ref(r, hp) / r
+        m, rho, p = air["m"], air["rho"], air["p"]
+        P = p[a] / rho[a] ** 2 + p[b] / rho[b] ** 2
+        if self.visc is not None:
+            alpha, beta, eta2 = self.visc
+            vr = -np.sum((air["v"][a] - air["v"][b]) * dx, axis=1)   # v_ab . x_ab
+            mu = hp * vr / (r2 + eta2 * hp * hp)
+            cs = 0.5 * (np.sqrt(GAMMA * p[a] / rho[a]) + np.sqrt(GAMMA * p[b] / rho[b]))
+            P = P + np.where(vr < 0.0, (-alpha * cs * mu + beta * mu * mu) / (0.5 * (rho[a] + rho[b])), 0.0)
+        f = -(m[a] * m[b] * P * F)[:, None] * dx   # on b, from a
+        return f.sum(axis=0)
+
+    def line_flux(self, air, x, width):
+        """x momentum flux (N/m) through the line x across the strip: the pair forces the gas left of it exerts on
+        the gas right of it, plus int rho u^2 dy from the particles in the slab ``width`` wide about it (each
+        carrying its area m / rho)."""
+        near = np.abs(air["x"][:, 0] - x) < self.support * float(air["h"].max())
+        s = np.abs(air["x"][:, 0] - x) < 0.5 * width
+        adv = float(np.sum(air["m"][s] * air["v"][s, 0] ** 2)) / width
+        return float(self.across(air, air["x"][:, 0] < x, near)[0]) + adv
 
 
 def _mls_value(air, xw, nb):
@@ -397,14 +488,6 @@ def _mls_value(air, xw, nb):
     sw = np.sqrt(w[k])
     a = np.column_stack([np.ones(k.sum()), d[k]]) * sw[:, None]
     return float(np.linalg.lstsq(a, air["p"][nb][k] * sw, rcond=None)[0][0])
-
-
-def _slab_flux(air, x, width):
-    """int (p + rho u^2) dy over the strip's height at line x, from the particles within width / 2 of it: each
-    carries its area m / rho, so the sum over the slab divided by its width is the line integral."""
-    s = np.abs(air["x"][:, 0] - x) < 0.5 * width
-    area = air["m"][s] / air["rho"][s]
-    return float(np.sum((air["p"][s] + air["rho"][s] * air["v"][s, 0] ** 2) * area) / width)
 
 
 def measured_cp():
@@ -445,7 +528,9 @@ def stream_figures(run_file) -> dict:
     out = {"file": s.file, "stream": s, "mach": s.mach, "dx": s.dx, "wall": run_time(run_file), "cd": cd,
            "error": cd / mean - 1, "measured": (mean, lo, hi, n), "thirds": (second, last),
            "steady": last / second - 1, "stand_off": (so, so_lo, so_hi), "billig": billig(s.mach),
-           "wall_pressure": front + rear, "wall_front": front, "wall_rear": rear, "momentum": s.momentum_cd()}
+           "wall_pressure": front + rear, "wall_front": front, "wall_rear": rear,
+           "cuts": s.momentum_cd(WAKE_CUTS + FAR_CUTS, per_cut=True), "contour": s.contour_cd()}
+    out["momentum"] = float(np.mean([e for cut, e, _ in out["cuts"] if cut in WAKE_CUTS]))
     if abs(s.mach - 1.98) < 0.02:
         out["cp_rms"] = cp_rms(s)
     return out
@@ -457,7 +542,9 @@ def report_stream(f: dict) -> None:
     print(f"  C_d {f['cd']:.4f} (coupling force, {BODY_WINDOW_DU[0]:g}-{BODY_WINDOW_DU[1]:g} D/U): {f['error']:+.2%} from "
           f"NACA TN 2960's {mean:.3f} (mean of {n} readings, {lo:.3f}-{hi:.3f}); second and last third of the window "
           f"{f['thirds'][0]:.4f} / {f['thirds'][1]:.4f} ({f['steady']:+.2%})")
-    print(f"  the same force from the gas: momentum balance {f['momentum']:.4f} ({f['momentum'] / f['cd'] - 1:+.2%}); "
+    print(f"  the same force from the gas: momentum balance {f['momentum']:.4f} ({f['momentum'] / f['cd'] - 1:+.2%}; "
+          "cuts " + ", ".join(f"{cut:g} D {e:.4f} (rate {r:+.3f})" for cut, e, r in f["cuts"]) + "); "
+          f"its stress round the wall {f['contour']:.4f} ({f['contour'] / f['cd'] - 1:+.2%}); "
           f"wall pressure integrated {f['wall_pressure']:.4f} ({f['wall_pressure'] / f['cd'] - 1:+.2%}; front "
           f"{f['wall_front']:.4f}, rear {f['wall_rear']:.4f})")
     so, so_lo, so_hi = f["stand_off"]
@@ -543,6 +630,9 @@ def body_frame(run_files, outdir: Path, machs=MACHS, spacings=(16e-3, 8e-3, 4e-3
     figs = [stream_figures(f) for f in run_files]
     for f in figs:
         report_stream(f)
+    if not figs:
+        print("no run reached its end: nothing to report (the study's lines above say why)")
+        return 1
     print(f"wrote {plot_streams(figs, outdir / 'body_frame.png')}")
     return 0
 

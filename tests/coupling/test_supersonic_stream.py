@@ -1,5 +1,5 @@
 """The body-frame supersonic cylinder's pieces: the free-slip velocity boundary particles show an inviscid gas,
-and the measures of examples/gas_cylinder/compare.py (wall pressure, momentum balance, references) on fields
+and the measures of examples/gas_cylinder/compare.py (wall pressure, momentum fluxes, references) on fields
 whose answers are known."""
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def test_the_old_no_slip_key_says_what_replaced_it():
     assert "coupling[0].no_slip" in msg and "wall_velocity" in msg and '"body"' in msg and '"free_slip"' in msg
 
 
-def test_wall_pressure_fit_and_slab_flux_are_exact_on_linear_fields():
+def test_wall_pressure_fit_is_exact_on_linear_fields():
     cmp = load_example("gas_cylinder")
     dx = 0.01
     g = np.arange(-0.3, 0.3 + 1e-12, dx)
@@ -46,10 +46,28 @@ def test_wall_pressure_fit_and_slab_flux_are_exact_on_linear_fields():
            "m": rho * dx * dx, "v": np.column_stack([2.0 + 0 * rho, 0 * rho])}
     nb = np.flatnonzero(np.hypot(x[:, 0], x[:, 1] - 0.05) < 4 * dx)
     assert cmp._mls_value(air, np.array([0.0, 0.05]), nb) == pytest.approx(5.0 - 0.1, abs=1e-12)
-    # int (p + rho u^2) dy over y in [-0.3, 0.3] (61 lattice rows: the midpoint rule) on the line x = 0.105, from
-    # the two columns a slab two spacings wide holds (x = 0.10 and 0.11; p is linear in x)
-    exact = np.sum(5.0 + 3.0 * 0.105 - 2.0 * g + 4.0 * (1.0 + g**2)) * dx
-    assert cmp._slab_flux(air, 0.105, 2.0 * dx) == pytest.approx(exact, rel=1e-12)
+
+
+def test_momentum_flux_of_the_pair_forces_in_a_uniform_stream():
+    """A uniform stream on a lattice, periodic across (p 5, rho 1.2, u 2): the flux through a line is (p + rho u^2)
+    times the strip's height (the pair forces give p to the lattice's own sum of the kernel, 0.2 %; the slab
+    the advection exactly); through a circle the pair forces cancel; the viscosity adds nothing (no approach)."""
+    from quanta_sph.kernels import WendlandC2
+
+    cmp = load_example("gas_cylinder")
+    dx, ly = 0.01, 0.2
+    gx, gy = (np.arange(60) + 0.5) * dx, (np.arange(20) + 0.5) * dx
+    x = np.array([(a, b) for a in gx for b in gy])
+    n = len(x)
+    air = {"x": x, "h": np.full(n, 2 * dx), "p": np.full(n, 5.0), "rho": np.full(n, 1.2), "m": np.full(n, 1.2 * dx * dx),
+           "v": np.column_stack([np.full(n, 2.0), np.zeros(n)])}
+    forces = cmp.PairForces(WendlandC2, (1.0, 2.0, 0.01), 0.0, ly)
+    flux = forces.line_flux(air, 0.3, 2 * dx)
+    assert flux == pytest.approx((5.0 + 1.2 * 4.0) * ly, rel=3e-3)
+    assert flux - 1.2 * 4.0 * ly == pytest.approx(5.0 * ly, rel=3e-3)
+    r = np.hypot(x[:, 0] - 0.3, x[:, 1] - 0.1)
+    f = forces.across(air, r < 0.06, r < 0.2)
+    assert np.hypot(*f) < 1e-9 * 5.0 * ly
 
 
 def test_references_and_the_mach_overrides():
