@@ -167,10 +167,11 @@ class SPHLimits(Params):
                                       "checked every 10 steps, away from walls outside the sums and open-boundary "
                                       "zones) means a vacuum opened beside it, which SPH cannot represent: the run "
                                       "stops with a message. Measured (examples/shock_tube, Toro's 123 problem): a sharp "
-                                      "velocity jump dips it to 0.41-0.46 as it starts, the gas cylinder's impulsive start "
-                                      "to 0.36, a rarefaction that holds stays at 0.49 or more, one that tears falls below "
-                                      "0.25 before a gap shows and on to 0. Default 0.25 for a gas, 0 (not checked) for "
-                                      "a liquid, whose free surfaces are real (-)")
+                                      "velocity jump dips it to 0.41-0.46 as it starts, a rarefaction that holds stays at "
+                                      "0.49 or more, one that tears falls below 0.25 before a gap shows and on to 0 (the "
+                                      "gas cylinder's impulsive start takes it below 0.25 at 4 mm: its scenes turn it "
+                                      "off). Default 0.25 for a gas, 0 (not checked) for a liquid, whose free surfaces "
+                                      "are real (-)")
     max_density_ratio: float = Field(2.0, gt=1, description="rho / rho0 above this stops the run (-)")
     max_mach: float = Field(1.0, gt=0, description="|v| / c0 above this stops the run (weakly compressible flow) (-)")
     # min_density_ratio < max_density_ratio is checked in validate_sph, so that the problem names
