@@ -207,11 +207,11 @@ def plot(run_files, out_png):
     return out_png
 
 
-def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False):
+def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False, overrides=()):
     from quanta.workflows.study import Case, run_study
 
     done = []
-    extra = LONG if long else []
+    extra = (LONG if long else []) + list(overrides)
     for law, scene in SCENES.items():
         cases = [Case(f"{law}-dx={dx * 1e3:g}mm", [f"fluid.air.fill.spacing={dx}"] + extra, {"dx": dx, "law": law})
                  for dx in spacings]
@@ -240,8 +240,8 @@ def resolutions(outdir: Path, spacings=(16.0e-3, 8.0e-3, 4.0e-3), long=False):
 BODY_FRAME = HERE / "body_frame.toml"
 #: the Mach numbers of NACA TN 2960 that issue 30 judges (fig. 7)
 MACHS = (1.48, 1.98, 2.90)
-#: the averaging window, in D/U after the impulsive start: the drag and the stand-off are steady there at every
-#: Mach number of MACHS (the bow shock of M 1.48 stands off 3.3 R and takes longest); the run ends at its end
+#: the averaging window, in D/U after the impulsive start: the drag is steady there at every Mach number of MACHS
+#: (the stand-off is not: it drifts out through it, README); the run ends at its end
 BODY_WINDOW_DU = (12.0, 24.0)
 WAKE_CUTS = (1.0, 1.5)   # D behind the disc's centre: the downstream cuts of the momentum balance (farther,
 FAR_CUTS = (2.25, 3.0)   # reported too: the strip's momentum there changes by 5-17 % of the force over the window)
@@ -308,9 +308,9 @@ class Stream:
     def cd(self, a=None, b=None) -> float:
         """C_d of the coupling force over [a, b] (s; default the window), from its exact impulse."""
         a, b = (self.window if a is None else (a, b))
-        if self.t[-1] < b * (1 - 1e-9):
+        if self.t[-1] < b * (1 - 1e-5):   # (a scene's end time rounded to its digits may end the window 1e-5 early)
             return float("nan")
-        return _impulse_cd(self.t, self.j, (a, b), self.q * D)
+        return _impulse_cd(self.t, self.j, (a, min(b, float(self.t[-1]))), self.q * D)
 
     def thirds(self):
         """C_d over the second and the last third of the window (their difference: how steady it is)."""
@@ -649,7 +649,7 @@ def main(argv=None):
     ap.add_argument("--body-frame", action="store_true", help="body_frame.toml runs (given, or at --machs and --spacings): "
                                                              "C_d three ways, Cp, stand-off, body_frame.png")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                    help="with --body-frame: a scene override for every run, as quanta run --set")
+                    help="with --body-frame or --resolutions: a scene override for every run, as quanta run --set")
     ap.add_argument("--machs", default=",".join(map(str, MACHS)), help="with --body-frame: Mach numbers (default "
                                                                          f"{','.join(map(str, MACHS))})")
     args = ap.parse_args(argv)
@@ -660,7 +660,7 @@ def main(argv=None):
         return body_frame(list(args.runs), out, tuple(float(m) for m in args.machs.split(",")), spacings, args.set)
     if args.resolutions:
         spacings = tuple(float(v) * 1e-3 for v in args.spacings.split(","))
-        done = resolutions(Path(args.outdir), spacings, long=args.long)
+        done = resolutions(Path(args.outdir), spacings, long=args.long, overrides=args.set)
         return 0 if all(o.stable for o in done) else 1
     if not args.runs:
         ap.error("give run files, or --resolutions")

@@ -81,3 +81,24 @@ def test_strong_shock_pressure_ratio_1e5(tmp_path):
     assert e["reached"] and e["empty"] == 0 and e["p_min"] > 0 and e["e_min"] > 0, e
     assert e["rho"] < 0.2, e  # measured 0.137 at this spacing (README)
     assert np.max(e["rho_grid"]) > 3.0, e  # the shell: 6.0 exact, 5.66 at this spacing
+
+
+@pytest.mark.validation
+def test_hard_study_at_full_resolution(tmp_path):
+    """compare.py --hard (16 runs, about 6 min on 2 cores): the strong shock converges, the rarefactions SPH holds
+    converge with no empty point, the 123 problem stops at every spacing before any grid point is empty
+    (figures: examples/shock_tube/README.md)."""
+    compare = load_example("shock_tube")
+    done = compare.hard(tmp_path)
+    by = {}
+    for o in done:
+        by.setdefault(o.case.label, []).append(o)
+    strong = [o.errors["rho"] for o in by["strong shock"]]
+    assert all(o.stable for o in by["strong shock"]) and strong[0] > strong[1] > strong[2] and strong[2] < 0.04, strong
+    for label in ("-1.25 | 1.25, h = 2 dx", "-1.5 | 1.5, h = 3 dx"):
+        runs = by[label]
+        assert all(o.stable and o.errors["empty"] == 0 for o in runs), label
+        assert runs[-1].errors["rho"] < runs[0].errors["rho"], label
+    torn = by["-2 | 2, h = 2 dx"]
+    assert all(not o.stable and "a vacuum opened" in o.message and o.errors["empty"] == 0 for o in torn)
+    assert all(o.errors["p_min"] > 0 and o.errors["e_min"] > 0 for o in done)
