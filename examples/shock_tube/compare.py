@@ -130,9 +130,9 @@ def layout(run):
     return 1.0, False, (0.5, 1.5), right, tuple(float(np.median(v[(x > 1.1) & (x < 1.4)])) for v in q)
 
 
-def grid_density(d, box, xs, kernel_W, lines=8):
-    """The SPH density sum_b m_b W(|x - x_b|, h_b) at the points xs on ``lines`` lines across the periodic strip,
-    averaged across it."""
+def grid_density(d, box, xs, kernel, lines=8):
+    """The SPH density sum_b m_b W(|x - x_b|, h_b) (``kernel``'s W) at the points xs on ``lines`` lines across the
+    periodic strip, averaged across it."""
     from scipy.spatial import cKDTree
 
     lo = np.array([box[0][0], box[1][0]])
@@ -142,12 +142,12 @@ def grid_density(d, box, xs, kernel_W, lines=8):
     ys = (np.arange(lines) + 0.5) / lines * length[1]
     pts = np.array([(xi - lo[0], yi) for xi in xs for yi in ys])
     out = np.zeros(len(pts))
-    for k, nb in enumerate(tree.query_ball_point(np.mod(pts, length), 2.0 * h.max())):
+    for k, nb in enumerate(tree.query_ball_point(np.mod(pts, length), kernel.support * h.max())):
         nb = np.asarray(nb, dtype=int)
         if nb.size:
             dd = x[nb] - pts[k]
             dd -= length * np.round(dd / length)
-            out[k] = np.sum(m[nb] * kernel_W(np.hypot(dd[:, 0], dd[:, 1]), h[nb]))
+            out[k] = np.sum(m[nb] * kernel.W_ref(np.hypot(dd[:, 0], dd[:, 1]), h[nb]))
     return out.reshape(len(xs), lines).mean(axis=1)
 
 
@@ -175,12 +175,14 @@ def grid_errors(path) -> dict:
     xm = np.where(xs < 1.0, xs, 2.0 - xs) if mirrored else xs
     (rho_x, _, _), _ = riemann_exact(left, right, GAMMA, xm, t, x0)
     kernel = Registry().get("kernel", scene["sph"]["kernel"]["name"])
-    rho = grid_density(d, scene["domain"]["box"], xs, kernel.W_ref)
+    rho = grid_density(d, scene["domain"]["box"], xs, kernel)
     lows = [(float(run.frame(i)["gas"]["p"].min()), float(run.frame(i)["gas"]["e"].min())) for i in range(len(run))]
-    return {"t": t, "end": float(scene["run"]["end_time"]), "reached": t >= float(scene["run"]["end_time"]) * (1 - 1e-9),
-            "left": left, "right": right, "rho": float(np.mean(np.abs(rho - rho_x))),
-            "empty": empty_points(rho, rho_x, xs, 4.0 * float(scene["fluid"][0]["fill"]["spacing"])), "p_min": min(p for p, _ in lows), "e_min": min(e for _, e in lows),
-            "xs": xs, "rho_grid": rho, "rho_exact": rho_x, "star_rho": float(rho_x.min()) if not mirrored else None}
+    end = float(scene["run"]["end_time"])
+    dx = float(scene["fluid"][0]["fill"]["spacing"])
+    return {"t": t, "end": end, "reached": t >= end * (1 - 1e-9), "left": left, "right": right,
+            "rho": float(np.mean(np.abs(rho - rho_x))), "empty": empty_points(rho, rho_x, xs, 4.0 * dx),
+            "p_min": min(p for p, _ in lows), "e_min": min(e for _, e in lows), "xs": xs, "rho_grid": rho,
+            "rho_exact": rho_x, "star_rho": None if mirrored else float(rho_x.min())}
 
 
 def hard_cases():
@@ -191,14 +193,18 @@ def hard_cases():
         out.append((STRONG, "strong shock", [], {"dx": dx}))
     family = [(2.0, u) for u in (1.0, 1.25, 1.5, 2.0)] + [(3.0, u) for u in (1.5, 1.75, 2.0)]
     for eta, u in family:
-        out.append((TORO123, f"-{u:g} | {u:g}, h = {eta:g} dx", _toro123_set(u, eta, 0.005), {"dx": 0.005, "u": u, "eta": eta}))
+        out.append(_toro123_case(u, eta, 0.005))
     for eta, u in ((2.0, 1.25), (3.0, 1.5), (2.0, 2.0)):
         for dx in (0.0025, 0.00125):
-            out.append((TORO123, f"-{u:g} | {u:g}, h = {eta:g} dx", _toro123_set(u, eta, dx), {"dx": dx, "u": u, "eta": eta}))
+            out.append(_toro123_case(u, eta, dx))
     return out
 
 
-def _toro123_set(u, eta, dx):
+def _toro123_case(u, eta, dx):
+    return TORO123, f"-{u:g} | {u:g}, h = {eta:g} dx", toro123_set(u, eta, dx), {"dx": dx, "u": u, "eta": eta}
+
+
+def toro123_set(u, eta, dx):
     """toro123.toml with velocities -u | u, the jump smoothed over a spacing dx (tanh), and h = eta dx."""
     return [f'fluid.gas.velocity=["{u} * tanh((x - 1.0) / {dx!r})", 0.0]', f"sph.h_over_dx={eta}"]
 

@@ -33,7 +33,7 @@ def test_rarefactions_that_stay_above_the_limit_hold(tmp_path):
     """-1 | 1 (the exact centre density 0.211, above the 0.138 a lone line of particles holds at h = 2 dx): the run
     reaches its end with gas everywhere the exact solution has it, pressure and energy positive."""
     compare = load_example("shock_tube")
-    o = _run(tmp_path, compare.TORO123, compare._toro123_set(1.0, 2.0, DX), "held")
+    o = _run(tmp_path, compare.TORO123, compare.toro123_set(1.0, 2.0, DX), "held")
     assert o.stable, o.message
     e = o.errors
     assert e["reached"] and e["empty"] == 0 and e["p_min"] > 0 and e["e_min"] > 0, e
@@ -45,7 +45,7 @@ def test_rarefactions_toward_a_vacuum_stop_the_run_where_the_gas_tears(tmp_path)
     """Toro's 123 problem (-2 | 2, the exact centre density 0.022): stopped with a message naming the particle and
     the limit, the frames up to then kept and judged, with no empty point yet."""
     compare = load_example("shock_tube")
-    o = _run(tmp_path, compare.TORO123, compare._toro123_set(2.0, 2.0, DX), "torn")
+    o = _run(tmp_path, compare.TORO123, compare.toro123_set(2.0, 2.0, DX), "torn")
     assert not o.stable
     assert "a vacuum opened in the gas" in o.message and "[sph].limits.vacuum_fill = 0.25" in o.message, o.message
     assert "0.14 of where it started" in o.message
