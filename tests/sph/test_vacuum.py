@@ -85,7 +85,7 @@ def test_strong_shock_pressure_ratio_1e5(tmp_path):
 
 @pytest.mark.validation
 def test_hard_study_at_full_resolution(tmp_path):
-    """compare.py --hard (16 runs, about 6 min on 2 cores): the strong shock converges, the rarefactions SPH holds
+    """compare.py --hard (16 runs, 6-9 min on 2 cores): the strong shock converges, the rarefactions SPH holds
     converge with no empty point, the 123 problem stops at every spacing before any grid point is empty
     (figures: examples/shock_tube/README.md)."""
     compare = load_example("shock_tube")
