@@ -118,6 +118,27 @@ def billig(mach: float) -> float:
     return 0.386 * math.exp(4.67 / mach**2)
 
 
+#: the Euler reference of the stand-off (quanta_reference.blunt_body): cells per 90 degrees (60 and 120 give the
+#: same steady stand-off to 0.2 % at M 1.98) and how long it marches from the impulsive start, in D/U
+EULER_CELLS, EULER_DU = 60, 120.0
+
+
+def euler_history(mach: float):
+    """(t in D/U, stand-off / R) of the inviscid flow from the same impulsive start on a body-fitted grid, every
+    0.25 D/U to EULER_DU; computed once per Mach number (20-60 s) and kept under the cache folder."""
+    from quanta.compile import cache_dir
+    from quanta_reference.blunt_body import solve_blunt_body
+
+    path = cache_dir().parent / f"blunt_body_M{mach:.4f}_n{EULER_CELLS}_t{EULER_DU:g}.npz"
+    if not path.exists():
+        rc_per_du = 2.0 / mach   # one D/U in R / c
+        sol = solve_blunt_body(mach, EULER_CELLS, t_end=EULER_DU * rc_per_du, every=0.25 * rc_per_du)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(path, t=sol.history[:, 0] / rc_per_du, stand_off=sol.history[:, 1])
+    d = np.load(path)
+    return d["t"], d["stand_off"]
+
+
 def errors(run_file) -> dict:
     _, _, cd = drag(run_file)
     return {"cd": cd, "error": cd / EXPECTED - 1.0}
@@ -334,6 +355,13 @@ class Stream:
         s = [v for t, v in self.stand_off() if t >= self.window[0] * (1 - 1e-9)]
         return float(np.mean(s)), float(min(s)), float(max(s))
 
+    def euler_stand_off(self):
+        """(the Euler reference's stand-off / R at the window's frames' times, averaged; its steady value, at
+        EULER_DU)."""
+        t, so = euler_history(self.mach)
+        at = [tt * self.u / D for tt in self.run.times if tt >= self.window[0] * (1 - 1e-9)]
+        return float(np.mean(np.interp(at, t, so))), float(so[-1])
+
     def wall_cp(self, step_deg=2.5):
         """(theta in degrees from the front stagnation point, Cp) on the rim r = R, from the gas alone: at each
         point a kernel-weighted linear fit (moving least squares, the gas particles within 2h) of the gas
@@ -528,7 +556,7 @@ def stream_figures(run_file) -> dict:
     out = {"file": s.file, "stream": s, "mach": s.mach, "dx": s.dx, "wall": run_time(run_file), "cd": cd,
            "error": cd / mean - 1, "measured": (mean, lo, hi, n), "thirds": (second, last),
            "steady": last / second - 1, "stand_off": (so, so_lo, so_hi), "billig": billig(s.mach),
-           "wall_pressure": front + rear, "wall_front": front, "wall_rear": rear,
+           "euler": s.euler_stand_off(), "wall_pressure": front + rear, "wall_front": front, "wall_rear": rear,
            "cuts": s.momentum_cd(WAKE_CUTS + FAR_CUTS, per_cut=True), "contour": s.contour_cd()}
     out["momentum"] = float(np.mean([e for cut, e, _ in out["cuts"] if cut in WAKE_CUTS]))
     if abs(s.mach - 1.98) < 0.02:
@@ -548,22 +576,26 @@ def report_stream(f: dict) -> None:
           f"wall pressure integrated {f['wall_pressure']:.4f} ({f['wall_pressure'] / f['cd'] - 1:+.2%}; front "
           f"{f['wall_front']:.4f}, rear {f['wall_rear']:.4f})")
     so, so_lo, so_hi = f["stand_off"]
-    print(f"  stand-off {so:.3f} R ({so_lo:.3f}-{so_hi:.3f} over the window's frames): {so / f['billig'] - 1:+.2%} from "
-          f"Billig's {f['billig']:.3f} R")
+    same, steady = f["euler"]
+    print(f"  stand-off {so:.3f} R ({so_lo:.3f}-{so_hi:.3f} over the window's frames): {so / same - 1:+.2%} from the "
+          f"Euler reference's {same:.3f} R at the same times (steady {steady:.3f} R at {EULER_DU:g} D/U, "
+          f"{steady / f['billig'] - 1:+.1%} from Billig's correlation); {so / f['billig'] - 1:+.2%} from Billig's "
+          f"{f['billig']:.3f} R")
     if "cp_rms" in f:
         print(f"  wall Cp against the measured M 1.98 curve, 0-90 degrees: RMS {f['cp_rms'][0]:.4f} (faired), "
               f"{f['cp_rms'][1]:.4f} (symbols)")
 
 
 def plot_streams(figs: list[dict], png: Path) -> Path:
-    """Four panels: the last run's density field, C_d(t) of every run, the wall Cp against the measured M 1.98
-    curve, and run time against the C_d error."""
+    """Five panels: the last run's density field, C_d(t) of every run, the stand-off of every run against the
+    Euler reference's and Billig's, the wall Cp against the measured M 1.98 curve, and run time against the C_d
+    error."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(2, 2, figsize=(12, 9))
+    fig, ax = plt.subplots(2, 3, figsize=(17, 9))
     last = figs[-1]["stream"]
     fr = last.run.frame(-1)
     air, disc = fr["air"], fr["disc"]
@@ -573,9 +605,10 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
         ax[0, 0].add_patch(plt.Circle(x, r, color="k", fill=False))
     so = billig(last.mach)
     ax[0, 0].axvline(disc["x"][0, 0] - R - so * R, color="w", ls=":", lw=0.8)
+    ax[0, 0].axvline(disc["x"][0, 0] - R - last.euler_stand_off()[1] * R, color="w", ls="--", lw=0.8)
     ax[0, 0].set_aspect("equal")
     ax[0, 0].set_title(f"M {last.mach:.2f}, dx {last.dx * 1e3:g} mm, t = {last.run.times[-1] * last.u / D:.1f} D/U: "
-                       f"rho / rho_inf (dotted: Billig's stand-off)", fontsize=9)
+                       f"rho / rho_inf (stand-off: dotted Billig's, dashed the steady Euler)", fontsize=9)
     fig.colorbar(sc, ax=ax[0, 0], fraction=0.03)
     for k, f in enumerate(figs):
         s = f["stream"]
@@ -610,6 +643,23 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
     ax[1, 1].set_xlabel("wall time (s, 2 cores)")
     ax[1, 1].set_ylabel("|C_d / NACA - 1|")
     ax[1, 1].legend(fontsize=7)
+    for k, m in enumerate(sorted({round(f["mach"], 2) for f in figs})):
+        colour = f"C{k}"
+        te, se = euler_history(next(f["stream"].mach for f in figs if round(f["mach"], 2) == m))
+        ax[0, 2].plot(te, se, color=colour, lw=1.2, label=f"M {m:.2f}: Euler (body-fitted grid)")
+        ax[0, 2].axhline(billig(m), color=colour, ls=":", lw=0.8)
+        for j, f in enumerate(fg for fg in figs if round(fg["mach"], 2) == m):
+            s = f["stream"]
+            rows = s.stand_off()
+            ax[0, 2].plot([t * s.u / D for t, _ in rows], [v for _, v in rows], "os^"[j % 3], color=colour, ms=3,
+                          mfc="none", label=f"quanta {s.dx * 1e3:g} mm")
+    ax[0, 2].axvspan(*BODY_WINDOW_DU, color="0.9")
+    ax[0, 2].set_xlim(0, max(BODY_WINDOW_DU[1], max(f["stream"].run.times[-1] * f["stream"].u / D for f in figs)))
+    ax[0, 2].set_xlabel("t U / D")
+    ax[0, 2].set_ylabel("stand-off / R")
+    ax[0, 2].set_title("bow-shock stand-off from the impulsive start (dotted: Billig's correlation)", fontsize=9)
+    ax[0, 2].legend(fontsize=6, ncol=2)
+    ax[1, 2].axis("off")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
