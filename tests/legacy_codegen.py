@@ -258,7 +258,7 @@ def density_sum_source(shepard: bool, skip: bool) -> str:
 RATES_HEAD = '''
 @njit(parallel=True, cache=True)
 def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac):
+          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, ow, acc, dvx, de, divv_out, dr, ac):
     for k in prange(ncx * ncy):
         c = corder[k]  # cells in an order that gives each thread its share of the particles
         cx = c % ncx
@@ -391,7 +391,7 @@ CARRIED_ENERGY = '''\
 CARRIED_REACTION = '''
 @njit(parallel=True, cache=True)
 def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
-                     mu_mat, visc_prm, e, divv_in, vt, kc, fr):
+                     mu_mat, visc_prm, e, divv_in, vt, ow, kc, fr):
     """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
     neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
     for k in prange(ncx * ncy):

@@ -42,11 +42,14 @@ class BoundaryParticleParams(Params):
     depth: float = Field(1.0, gt=0, description="how deep the rings reach into each disc, in kernel support radii "
                                                 "of the fluid (-): 1 fills the whole support of a fluid particle "
                                                 "at the rim")
-    wall_velocity: Literal["no_slip", "free_slip", "body"] = Field(
+    wall_velocity: Literal["no_slip", "free_slip", "normal", "body"] = Field(
         "no_slip", description="the velocity the boundary particles show the fluid's viscous terms, the artificial "
                                "viscosity's too: no_slip 2 v_w - <v_f>; free_slip the fluid's tangential velocity "
-                               "around them with the body's normal one (no shear; an inviscid gas); body their own "
-                               "velocity v_w (in a slip flow the artificial viscosity then acts as a friction)")
+                               "around them with the body's normal one (no shear; an inviscid gas); normal: each "
+                               "pair sees only the fluid's velocity relative to the disc along the disc's radius "
+                               "through the fluid particle (no shear, and no friction on a fluid sliding round the "
+                               "curved rim); body their own velocity v_w (in a slip flow the artificial viscosity then "
+                               "acts as a friction)")
     clamp_negative: bool = Field(False, description="keep the boundary particles' pressure at or above the fluid's "
                                                     "reference pressure (no suction on the disc, as the walls of a "
                                                     "free-surface tank); false: a wake's suction acts on the disc")
@@ -86,7 +89,7 @@ class BoundaryParticleCoupling(CouplingLaw):
     kinds = ("fluid", "solid")
     energy = "none"
     needs = ("boundary_particles",)
-    examples = [{}]
+    examples = [{}, {"wall_velocity": "normal"}]
 
     def cutoff(self, radius_a, radius_b):
         support = getattr(self, "_support", None)
@@ -116,11 +119,11 @@ class BoundaryParticleCoupling(CouplingLaw):
         self._offsets = np.concatenate(offsets)
         self._owner = np.concatenate(owner)
         self._disc_ids = d.ids.copy()
-        x, v, acc = self._kinematics(d, 0.0)
+        x, v, acc, centre = self._kinematics(d, 0.0)
         host = a.capability("boundary_particles")  # the loader checked that the phase offers it
         self._boundary = host.add(f"{b.name}_boundary", x, np.concatenate(areas), self.params.wall_velocity,
                                   self.params.clamp_negative, self.params.pressure_extrapolation)
-        self._boundary.move(x, v, acc)
+        self._boundary.move(x, v, acc, centre)
         return [f"{self._boundary.n} boundary particles of {a.name!r} carried by {d.n} disc(s) of {b.name!r} "
                 f"(spacing {dx:.4g} m, {self.params.depth:g} x the kernel support {support:.4g} m deep), "
                 f"output as set {self._boundary.name!r}"]
@@ -130,7 +133,8 @@ class BoundaryParticleCoupling(CouplingLaw):
         return [] if b is None else [b]
 
     def _kinematics(self, d, dt):
-        """Positions, velocities and accelerations of the boundary particles ``dt`` from the discs' state ``d``."""
+        """Positions, velocities, accelerations and disc centres of the boundary particles ``dt`` from the discs'
+        state ``d``."""
         j = self._owner
         acc = d.a if d.a is not None else np.zeros_like(d.v)
         alpha = d.alpha if d.alpha is not None else np.zeros_like(d.omega)
@@ -143,7 +147,7 @@ class BoundaryParticleCoupling(CouplingLaw):
         perp = np.column_stack([-r[:, 1], r[:, 0]])
         v = d.v[j] + acc[j] * dt + om[:, None] * perp
         a = acc[j] + alpha[j, None] * perp - (om * om)[:, None] * r
-        return x, v, a
+        return x, v, a, x - r
 
     def forces(self, a, b, dt):
         if not np.array_equal(b.ids, self._disc_ids):
@@ -159,8 +163,8 @@ class BoundaryParticleCoupling(CouplingLaw):
                 r[:, axis] -= period * np.round(r[:, axis] / period)
         np.add.at(fb, self._owner, react)
         np.add.at(tb, self._owner, _cross(r, react))
-        x, v, acc = self._kinematics(b, dt)
-        self._boundary.move(x, v, acc)
+        x, v, acc, centre = self._kinematics(b, dt)
+        self._boundary.move(x, v, acc, centre)
         return fa, np.zeros(a.n), fb, tb
 
     @staticmethod

@@ -15,8 +15,9 @@ import numpy as np
 #: the capability's name, as a law's ``needs`` and ``ParticleView.capability`` spell it
 CAPABILITY = "boundary_particles"
 #: what velocity boundary particles show the fluid's viscous terms (artificial viscosity included), by name,
-#: and its code in the wall set's parameter row (:func:`quanta_sph.walls.carried_state`)
-WALL_VELOCITIES = {"body": 0.0, "no_slip": 1.0, "free_slip": 2.0}
+#: and its code in the wall set's parameter row (:func:`quanta_sph.walls.carried_state`); "normal" is the body's
+#: own there, the pair taking only the normal part (:func:`quanta_sph.walls.carried_slip`, offsets from move)
+WALL_VELOCITIES = {"body": 0.0, "no_slip": 1.0, "free_slip": 2.0, "normal": 0.0}
 #: whose acceleration extrapolates the fluid's pressure to a boundary particle, by name, and its code there
 PRESSURE_EXTRAPOLATIONS = {"body": 0.0, "fluid": 1.0}
 
@@ -33,7 +34,9 @@ class BoundaryHost:
         areas (m^2 per m of thickness); ``wall_velocity``, the velocity they show the fluid's viscous terms (the
         artificial viscosity's too): ``"no_slip"`` 2 v_w - <v_f>; ``"free_slip"`` the fluid's own tangential
         velocity <v_f>_t with the body's normal one (no shear, no flow through); ``"body"`` their own velocity
-        v_w (True and False, as before 0.2, are ``"no_slip"`` and ``"body"``); ``clamp_negative``: their
+        v_w (True and False, as before 0.2, are ``"no_slip"`` and ``"body"``); ``"normal"``: each pair sees only
+        the fluid's velocity relative to the body along the body's normal at the fluid particle (no shear, and a
+        fluid sliding round a curved body feels none; :meth:`CarriedBoundary.move` then needs the centres); ``clamp_negative``: their
         pressure is kept at or above the fluid's reference pressure (no suction, as a free-surface tank's walls;
         off: a wake's suction acts on the body); ``pressure_extrapolation``: p_w = sum (p_f + rho_f (g - a) . (x_w -
         x_f)) W / sum W with a the body's acceleration at the particle (``"body"``, Adami 2012: a fluid that moves
@@ -50,7 +53,7 @@ class BoundaryHost:
         volume = np.asarray(volume, np.float64).reshape(-1)
         ids = self.phase.add_carried(self.fluid, name, x, volume, WALL_VELOCITIES[wall_velocity], clamp_negative,
                                        PRESSURE_EXTRAPOLATIONS[pressure_extrapolation])
-        return CarriedBoundary(self.phase, self.fluid, name, ids)
+        return CarriedBoundary(self.phase, self.fluid, name, ids, normal=wall_velocity == "normal")
 
 
 class CarriedBoundary:
@@ -58,21 +61,27 @@ class CarriedBoundary:
     moves them (:meth:`move`), hands :meth:`push` to the fluid through its view's ``add_force`` and takes
     :meth:`reaction` itself: equal and opposite forces, held over the same step."""
 
-    def __init__(self, phase, fluid: str, name: str, ids: np.ndarray):
+    def __init__(self, phase, fluid: str, name: str, ids: np.ndarray, normal: bool = False):
         self.phase, self.fluid, self.name, self.ids = phase, fluid, name, ids
+        self.normal = normal  # wall_velocity "normal": move() takes each particle's centre of curvature
 
     @property
     def n(self) -> int:
         return int(self.ids.shape[0])
 
-    def move(self, x: np.ndarray, v: np.ndarray, a: np.ndarray) -> None:
+    def move(self, x: np.ndarray, v: np.ndarray, a: np.ndarray, centre: np.ndarray | None = None) -> None:
         """Where they are at the end of the step now starting (m), their velocity (m/s) and acceleration
-        (m/s^2): the fluid's next pair loop sees them there."""
+        (m/s^2): the fluid's next pair loop sees them there; ``centre`` (k, 2) the centre of curvature of the
+        body's surface at each (a disc's centre, m), needed with wall_velocity "normal"."""
         st = self.phase.store
         rows = self.phase.rows_of(self.ids)
         st["x"][rows] = x
         st["v"][rows] = v
         st["a_wall"][rows] = a
+        if self.normal:
+            if centre is None:
+                raise ValueError(f"{self.name}: wall_velocity \"normal\" needs the bodies' centres in move()")
+            st["o_wall"][rows] = np.asarray(x) - np.asarray(centre)
 
     def positions(self) -> np.ndarray:
         """(k, 2) where they are now (m; on a periodic axis the fluid phase may have wrapped them)."""

@@ -43,7 +43,7 @@ SUM_LOCALS = {"acc.x": "axs", "acc.y": "ays", "de": "des", "divv": "dvs", "xsph.
 RATES_HEAD = '''
 @njit(parallel=True, cache=True)
 def rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm, setx, wn, wd,
-          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, acc, dvx, de, divv_out, dr, ac{EXTRA}):
+          mu_mat, visc_prm, set_prm, bf_prm, xsph_prm, e, divv_in, heat_prm, shift_prm, vt, ow, acc, dvx, de, divv_out, dr, ac{EXTRA}):
 {CELL_LOOP}            ka = kind[ia]
             if ka != 0:
                 acc[ia, 0] = 0.0
@@ -92,7 +92,7 @@ STORES = {
 CARRIED_REACTION = '''
 @njit(parallel=True, cache=True)
 def carried_reaction(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh, hc, gp, x, v, rho, p, cs, m, kind, mat, eos_prm,
-                     mu_mat, visc_prm, e, divv_in, vt, kc, fr{EXTRA}):
+                     mu_mat, visc_prm, e, divv_in, vt, ow, kc, fr{EXTRA}):
     """Force (N/m) the fluid exerts on each carried boundary particle (kind kc): minus the sum over its fluid
     neighbours a of m_a times the acceleration the pair gives a in the rates loop (the same pair terms)."""
     for k in prange(ncx * ncy):
@@ -137,8 +137,11 @@ COMMON = {"rx": "rx", "ry": "ry", "r2": "r2", "r": "r", "h": "hp", "F": "F", "W"
 FLUID = {"cs_b": "{CB}", "mu_b": "mu_mat[mat[ib]]", "vx": "vx", "vy": "vy", "vsx": "vx", "vsy": "vy"}
 WALL = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])", "vsx": "(vxa - wvx)",
         "vsy": "(vya - wvy)"}
-CARRIED = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])",
-           "vsx": "(vxa - vt[ib, 0])", "vsy": "(vya - vt[ib, 1])"}
+CARRIED = {"cs_b": "{CA}", "mu_b": "mua", "vx": "(vxa - v[ib, 0])", "vy": "(vya - v[ib, 1])", "vsx": "svx",
+           "vsy": "svy"}
+#: ... which a carried pair computes first (walls.carried_slip: the state pass's velocity, or the normal part)
+CARRIED_SLIP = ("                            svx, svy = carried_slip(vxa, vya, v[ib, 0], v[ib, 1], vt[ib, 0], vt[ib, 1], "
+                "ow[ib, 0], ow[ib, 1], rx, ry)\n")
 
 I = " " * 28  # the indentation of a pair's code in the rates loop
 
@@ -267,7 +270,16 @@ def rates_source(terms, wall_models, *, energy: bool, body_force: bool, carried_
             acc = [t for t in pair if any(s.startswith("acc.") for s, _ in t.adds)]
             rest = [t for t in pair if t not in acc]
             names = em.names(CARRIED)
-            head = SEEN + em.terms(acc, names, acc_to=("cax", "cay"))
+            slip = ""
+            if any({"vsx", "vsy"} & t.needs() for t in pair):
+                slip = CARRIED_SLIP
+                if "carried_slip = _inline(_carried_slip)" not in em.imports:
+                    from .walls import CarriedWall
+
+                    em.imports += ["from quanta_sph.walls import carried_slip as _carried_slip",
+                                   "carried_slip = _inline(_carried_slip)"]
+                    em.deps.append(CarriedWall)
+            head = SEEN + slip + em.terms(acc, names, acc_to=("cax", "cay"))
             body.append(head + f"{I}amx += cax\n{I}amy += cay\n" + em.terms(rest, names))
             used |= {s for t in pair for s, _ in t.adds}
             reaction = "".join(line[4:] + "\n" for line in head.splitlines())  # one loop level shallower

@@ -42,6 +42,8 @@ FIELDS = {
     "wall_depth": FieldSpec("wall_depth", (), np.float64, "distance behind the wall surface (m)"),
     "f_couple": FieldSpec("f_couple", (2,), np.float64, "coupling force held over the step (N per m of thickness)"),
     "a_wall": FieldSpec("a_wall", (2,), np.float64, "acceleration of carried boundary particles (m/s^2)"),
+    "o_wall": FieldSpec("o_wall", (2,), np.float64, "offset of a carried boundary particle from its body's centre of "
+                                                    "curvature, for wall_velocity \"normal\" (m; 0: not used)"),
     "a_carried": FieldSpec("a_carried", (2,), np.float64, "acceleration from carried boundary particles, applied "
                                                           "over the next step (m/s^2)"),
     "vol": FieldSpec("vol", (), np.float64, "area of a carried boundary particle (m^2 per m of thickness)"),
@@ -225,7 +227,7 @@ class SPHRuntime(Phase):
             st.add_field(FIELDS["wall_normal"])
             st.add_field(FIELDS["wall_depth"])
         if self.carried_kind:
-            for name in ("a_wall", "a_carried", "f_react", "vol"):
+            for name in ("a_wall", "o_wall", "a_carried", "f_react", "vol"):
                 st.add_field(FIELDS[name])
         if cfg.zones:
             st.add_field(FIELDS["zone"])
@@ -513,7 +515,8 @@ class SPHRuntime(Phase):
                        st["mat"], self.eos_prm, st["set"], wn, wd, self.mu_mat, self.visc_prm, self.set_prm,
                        self.bf_prm, self.xsph_prm, st["e"] if self.energy is not None else _EMPTY1,
                        st["divv"] if self.tracks_divv else _EMPTY1, self.heat_prm, self.shift_prm,
-                       st["v_wall"] if self.extrapolating else _EMPTY2, st["a"],
+                       st["v_wall"] if self.extrapolating else _EMPTY2, st["o_wall"] if self.carried_kind else _EMPTY2,
+                       st["a"],
                        st["dv_xsph"] if self.xsph is not None else _EMPTY2,
                        st["de"] if self.energy is not None else _EMPTY1,
                        divv_out,
@@ -524,7 +527,8 @@ class SPHRuntime(Phase):
                                       st["p"], st["cs"] if self.needs_sound_speed else _EMPTY1, st["m"], st["kind"],
                                       st["mat"], self.eos_prm, self.mu_mat, self.visc_prm,
                                       st["e"] if self.energy is not None else _EMPTY1,
-                                      st["divv"] if self.tracks_divv else _EMPTY1, st["v_wall"], self.carried_kind,
+                                      st["divv"] if self.tracks_divv else _EMPTY1, st["v_wall"], st["o_wall"],
+                                      self.carried_kind,
                                       st["f_react"], *self._extra_args("rates"))
         if self.tracks_divv:
             st.swap("divv")

@@ -225,6 +225,20 @@ class AdamiWall(WallModel):
 
 
 @njit(cache=True)
+def carried_slip(vxa, vya, vxb, vyb, wx, wy, ox, oy, rx, ry):
+    """v_a minus the velocity a carried boundary particle b shows the viscous terms, for the pair (r = x_a - x_b):
+    v_a - (wx, wy) (the state pass's velocity: body, no_slip, free_slip), or, where b carries its offset (ox, oy)
+    from its body's centre of curvature (wall_velocity "normal"), the part of v_a - v_b along the body's normal at
+    a, n = r + o: a fluid sliding round a curved body feels no viscous force from it, one moving into it does."""
+    if ox == 0.0 and oy == 0.0:
+        return vxa - wx, vya - wy
+    nx = rx + ox
+    ny = ry + oy
+    vn = ((vxa - vxb) * nx + (vya - vyb) * ny) / (nx * nx + ny * ny)
+    return vn * nx, vn * ny
+
+
+@njit(cache=True)
 def free_slip_state_velocity(vfx, vfy, rx, ry, vx_a, vy_a):
     """The fluid's mean velocity (vfx, vfy) around a boundary particle with its normal part replaced by the
     particle's own (vx_a, vy_a): the wall's outward normal is along -sum rho_f (x_w - x_f) W, where its fluid
