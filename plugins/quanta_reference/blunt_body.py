@@ -7,9 +7,11 @@ upstream axis (the front stagnation point at theta = 0); cells are square, r_k =
 wall r = 1 out to ``r_max`` (where the free stream is held), from theta = 0 (the axis: mirror) to
 ``theta_max`` (the flow leaves there: copied):
 
-- MUSCL reconstruction of the primitive variables in index space (minmod limiter), the HLLC flux in
-  each face's normal frame (Toro, *Riemann Solvers and Numerical Methods for Fluid Dynamics*,
-  sec. 10.4), Heun's two-stage time march (second order, total variation diminishing) at a fixed
+- MUSCL reconstruction of the primitive variables in index space (minmod limiter), in each face's normal
+  frame the HLLC flux across the radial faces (Toro, *Riemann Solvers and Numerical Methods for Fluid
+  Dynamics*, sec. 10.4) and the HLL flux across the angular ones, which lie along the bow shock near the
+  axis (HLLC there gives Quirk's carbuncle: the axis's entropy 4 % low, the stagnation pressure 7 % high
+  at M 2.9), Heun's two-stage time march (second order, total variation diminishing) at a fixed
   Courant number, from the free stream everywhere (an impulsive start) to the steady state;
 - the wall: ghost cells mirror the cells next to it with the velocity reflected about the wall face's
   normal (a slip wall on the 2 n_theta-sided polygon through the grid's inner vertices; no mass
