@@ -76,12 +76,16 @@ def stand_off(r, rho_axis, mach) -> float:
 
 
 @njit(cache=True)
+def _speeds_and_energies(rl, ul, vl, pl, rr, ur, vr, pr):
+    """Sound speeds and total energies per volume of the two states."""
+    return (math.sqrt(GAMMA * pl / rl), math.sqrt(GAMMA * pr / rr),
+            pl / (GAMMA - 1.0) + 0.5 * rl * (ul * ul + vl * vl), pr / (GAMMA - 1.0) + 0.5 * rr * (ur * ur + vr * vr))
+
+
+@njit(cache=True)
 def _hllc(rl, ul, vl, pl, rr, ur, vr, pr, out):
     """HLLC flux along the normal of the states left and right (u normal, v tangential), into out[0:4]."""
-    cl = math.sqrt(GAMMA * pl / rl)
-    cr = math.sqrt(GAMMA * pr / rr)
-    el = pl / (GAMMA - 1.0) + 0.5 * rl * (ul * ul + vl * vl)
-    er = pr / (GAMMA - 1.0) + 0.5 * rr * (ur * ur + vr * vr)
+    cl, cr, el, er = _speeds_and_energies(rl, ul, vl, pl, rr, ur, vr, pr)
     sl = min(ul - cl, ur - cr)
     sr = max(ul + cl, ur + cr)
     if sl >= 0.0:
@@ -111,10 +115,7 @@ def _hllc(rl, ul, vl, pl, rr, ur, vr, pr, out):
 @njit(cache=True)
 def _hll(rl, ul, vl, pl, rr, ur, vr, pr, out):
     """HLL flux (two waves, Davis's speeds) along the normal, into out[0:4]: no contact, and no carbuncle."""
-    cl = math.sqrt(GAMMA * pl / rl)
-    cr = math.sqrt(GAMMA * pr / rr)
-    el = pl / (GAMMA - 1.0) + 0.5 * rl * (ul * ul + vl * vl)
-    er = pr / (GAMMA - 1.0) + 0.5 * rr * (ur * ur + vr * vr)
+    cl, cr, el, er = _speeds_and_energies(rl, ul, vl, pl, rr, ur, vr, pr)
     sl = min(ul - cl, ur - cr, 0.0)
     sr = max(ul + cl, ur + cr, 0.0)
     fl0, fl1, fl2, fl3 = rl * ul, rl * ul * ul + pl, rl * ul * vl, (el + pl) * ul
