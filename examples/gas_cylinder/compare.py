@@ -131,6 +131,7 @@ def euler_history(mach: float):
 
     path = cache_dir().parent / f"blunt_body_M{mach:.4f}_n{EULER_CELLS}_t{EULER_DU:g}.npz"
     if not path.exists():
+        print(f"computing the Euler reference at Mach {mach:.3f} (once: 20-60 s; kept in {path.parent})", flush=True)
         rc_per_du = 2.0 / mach   # one D/U in R / c
         sol = solve_blunt_body(mach, EULER_CELLS, t_end=EULER_DU * rc_per_du, every=0.25 * rc_per_du)
         path.parent.mkdir(parents=True, exist_ok=True)
