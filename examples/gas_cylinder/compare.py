@@ -35,6 +35,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+# the normal shock, Rayleigh's pitot formula and Billig's stand-off, gamma 1.4 (the scene's air): beside the Euler
+# reference that is checked against them
+from quanta_reference.blunt_body import billig, normal_shock_density_ratio, pitot_cp
 
 HERE = Path(__file__).resolve().parent
 SCENE = HERE / "scene.toml"
@@ -111,11 +114,6 @@ def stand_off(run_file):
     import quanta
 
     return [(V * t / D, s) for t, s in _stand_off(quanta.load(run_file), +1)]
-
-
-def billig(mach: float) -> float:
-    """Billig's (1967) correlation for the steady bow-shock stand-off of a cylinder, over R."""
-    return 0.386 * math.exp(4.67 / mach**2)
 
 
 #: the Euler reference of the stand-off (quanta_reference.blunt_body): cells per 90 degrees (60 and 120 give the
@@ -292,18 +290,6 @@ def measured(mach: float, tol: float = 0.05):
         raise ValueError(f"no verified NACA TN 2960 reading within {tol} of Mach {mach}")
     cd = np.array([float(r["Cd"]) for r in rows])
     return float(cd.mean()), float(cd.min()), float(cd.max()), len(cd)
-
-
-def normal_shock_density_ratio(mach: float) -> float:
-    return (GAMMA + 1) * mach**2 / ((GAMMA - 1) * mach**2 + 2)
-
-
-def pitot_cp(mach: float) -> float:
-    """Rayleigh's pitot formula: Cp at the stagnation point behind a normal shock."""
-    m2 = mach**2
-    p02 = ((GAMMA + 1) ** 2 * m2 / (4 * GAMMA * m2 - 2 * (GAMMA - 1))) ** (GAMMA / (GAMMA - 1)) \
-        * (1 - GAMMA + 2 * GAMMA * m2) / (GAMMA + 1)
-    return (p02 - 1) / (0.5 * GAMMA * m2)
 
 
 class Stream:
@@ -606,7 +592,7 @@ def plot_streams(figs: list[dict], png: Path) -> Path:
         ax[0, 0].add_patch(plt.Circle(x, r, color="k", fill=False))
     so = billig(last.mach)
     ax[0, 0].axvline(disc["x"][0, 0] - R - so * R, color="w", ls=":", lw=0.8)
-    ax[0, 0].axvline(disc["x"][0, 0] - R - last.euler_stand_off()[1] * R, color="w", ls="--", lw=0.8)
+    ax[0, 0].axvline(disc["x"][0, 0] - R - figs[-1]["euler"][1] * R, color="w", ls="--", lw=0.8)
     ax[0, 0].set_aspect("equal")
     ax[0, 0].set_title(f"M {last.mach:.2f}, dx {last.dx * 1e3:g} mm, t = {last.run.times[-1] * last.u / D:.1f} D/U: "
                        f"rho / rho_inf (stand-off: dotted Billig's, dashed the steady Euler)", fontsize=9)

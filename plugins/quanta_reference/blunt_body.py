@@ -40,6 +40,14 @@ def normal_shock_density_ratio(mach: float) -> float:
     return (GAMMA + 1) * mach ** 2 / ((GAMMA - 1) * mach ** 2 + 2)
 
 
+def pitot_cp(mach: float) -> float:
+    """Rayleigh's pitot formula: Cp at the stagnation point behind a normal shock."""
+    m2 = mach ** 2
+    p02 = ((GAMMA + 1) ** 2 * m2 / (4 * GAMMA * m2 - 2 * (GAMMA - 1))) ** (GAMMA / (GAMMA - 1)) \
+        * (1 - GAMMA + 2 * GAMMA * m2) / (GAMMA + 1)
+    return (p02 - 1) / (0.5 * GAMMA * m2)
+
+
 @dataclass
 class BluntBodySolution:
     mach: float

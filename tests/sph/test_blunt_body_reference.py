@@ -7,14 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from quanta_reference.blunt_body import GAMMA, billig, normal_shock_density_ratio, solve_blunt_body
-
-
-def pitot_cp(mach):
-    m2 = mach * mach
-    p02 = ((GAMMA + 1) ** 2 * m2 / (4 * GAMMA * m2 - 2 * (GAMMA - 1))) ** (GAMMA / (GAMMA - 1)) \
-        * (1 - GAMMA + 2 * GAMMA * m2) / (GAMMA + 1)
-    return (p02 - 1) / (0.5 * GAMMA * m2)
+from quanta_reference.blunt_body import GAMMA, billig, normal_shock_density_ratio, pitot_cp, solve_blunt_body
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +25,7 @@ def test_stagnation_pressure_and_the_shock_jump(m29):
     jump = p2 / normal_shock_density_ratio(2.9) ** GAMMA      # s = p / rho^gamma behind over ahead
     entropy = GAMMA * s.p / s.rho ** GAMMA
     behind = s.r < 1.0 + 0.8 * s.stand_off()
-    assert np.all(np.abs(entropy[:4, behind[:]] / jump - 1) < 0.01)
+    assert np.all(np.abs(entropy[:4, behind] / jump - 1) < 0.01)
     assert np.all(s.rho[0, s.r > 1.0 + 1.3 * s.stand_off()] == pytest.approx(1.0, abs=1e-9))  # the stream ahead
 
 
