@@ -12,7 +12,7 @@ from quanta_reference.blunt_body import GAMMA, billig, normal_shock_density_rati
 
 @pytest.fixture(scope="module")
 def m29():
-    return {n: solve_blunt_body(2.9, n, t_end=20.0) for n in (20, 40)}
+    return {n: solve_blunt_body(2.9, n, t_end=20.0) for n in (40, 60)}
 
 
 def test_stagnation_pressure_and_the_shock_jump(m29):
@@ -30,7 +30,8 @@ def test_stagnation_pressure_and_the_shock_jump(m29):
 
 
 def test_the_stand_off_is_converged_in_the_grid_and_steady(m29):
-    a, b = m29[20].stand_off(), m29[40].stand_off()
+    """40 and 60 cells per 90 degrees: 0.35 % apart (20 and 40: 0.98 %, too near the bound to judge by)."""
+    a, b = m29[40].stand_off(), m29[60].stand_off()
     assert abs(a / b - 1) < 0.01, (a, b)
     t, so = m29[40].history.T
     late = so[t > 15.0]
