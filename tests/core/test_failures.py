@@ -16,6 +16,7 @@ from click.testing import CliRunner
 import quanta
 from quanta.cli import main
 from quanta.errors import SimulationError
+from quanta.io.layout import complete_frames
 from quanta.scene import load_scene
 from quanta.simulation import Simulation
 
@@ -107,8 +108,8 @@ def _wait_frames(out, n, proc, timeout=120):
     while time.time() - t0 < timeout:
         assert proc.poll() is None, proc.communicate()
         try:
-            with h5py.File(out, "r", swmr=True) as f:
-                if f["times"].shape[0] >= n:
+            with h5py.File(out, "r", swmr=True) as f:  # complete frames: a flush half done may show `times` first
+                if complete_frames(f, list(f["sets"].keys())) >= n:
                     return
         except (OSError, KeyError):
             pass
