@@ -150,8 +150,12 @@ class loops_mode_set:
 
 
 def serial_source(source: str) -> str:
-    """``source`` with its ``parallel=True`` loops compiled serially (``prange`` is then ``range``)."""
-    return source.replace("parallel=True", "parallel=False")
+    """``source`` with its ``parallel=True`` loops compiled serially (``prange`` is then ``range``) and under the
+    error model numba compiles a parallel loop's body with (``numpy``, numba/parfors/parfor_lowering.py): a
+    division by zero gives inf or nan as in the parallel loops, where the default (``python``) raises, and no
+    test of each divisor. With the default the serial copy of the bonded solid's force pass ran 3.1x slower
+    than its parallel form on one thread (the cantilever, 1 224 discs: 10.9 s against 3.5 s for 21 183 steps)."""
+    return source.replace("parallel=True", 'parallel=False, error_model="numpy"')
 
 
 def _marker(module: ModuleType) -> Path:

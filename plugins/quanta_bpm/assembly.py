@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import quanta.neighbors
-from quanta.compile import Loops, compile_module
+from quanta.compile import Loops, compile_module, serial_source
 from quanta.neighbors import CellGrid
 
 from . import kernels as K
@@ -33,12 +33,11 @@ SERIAL_BELOW = 500
 
 @functools.cache
 def serial_kernels():
-    """:mod:`quanta_bpm.kernels` compiled without ``parallel=True`` (its own source with that flag off,
-    through :func:`quanta.compile.compile_module`, so it is cached as a module of its own)."""
+    """:mod:`quanta_bpm.kernels` compiled without ``parallel=True`` (its own source through
+    :func:`quanta.compile.serial_source` and :func:`quanta.compile.compile_module`, so it is cached as a module
+    of its own)."""
     source = Path(K.__file__).read_text(encoding="utf-8")
-    return compile_module(
-        source.replace("parallel=True", "parallel=False"), depends_on=(K, quanta.neighbors), prefix="quanta_bpm_serial"
-    )
+    return compile_module(serial_source(source), depends_on=(K, quanta.neighbors), prefix="quanta_bpm_serial")
 
 
 def kernels_for(n: int, serial: bool | None = None):
