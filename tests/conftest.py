@@ -8,6 +8,26 @@ from quanta.registry import Registry
 
 ROOT = Path(__file__).resolve().parents[1]
 
+# The suite steps with the serial copies of the compiled loops (quanta.compile). In mode auto, a test's
+# short run would start a process compiling the parallel ones for every new loop variant and kill it when
+# the run ends, before it is done: the compile work of the suite twice over, on the same two cores. The
+# parallel loops give the serial ones' bits (tests/core/test_serial_start.py, tests/bpm/test_bpm.py), and
+# the tests about threads and the compile modes set their mode themselves. QUANTA_LOOPS set in the
+# environment runs the suite in another mode. The CPUs go to test files run side by side instead (pytest-xdist:
+# pyproject's addopts, pytest_xdist_auto_num_workers below).
+os.environ.setdefault("QUANTA_LOOPS", "serial")
+
+
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto`` (pyproject's addopts): a worker per CPU this process may use, at most 8 (each holds its own
+    numba and its compiled loops, a few hundred MB). The tests step serially, one CPU a worker."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, 8))
+
+
 #: a small viscous channel: 8 x 10 water particles between Morris plates, periodic in x
 CHANNEL = """
 [run]
