@@ -203,14 +203,16 @@ def density_rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh
 '''
 
 DIFF_HEAD = """\
-            ca = eos_prm[mata][1]  # the fluid's reference c0 and rho0: the pair term stays antisymmetric (sum V drho = 0)
+            ca = eos_prm[mata][1]  # the fluid's reference c0 and rho0
             rho0a = eos_prm[mata][0]
+            csa = eos_sound_speed(rhoa, {EA}, eos_prm[mata])  # a's compressibility rho_a / c_a^2 (2026-12-25)
+            hyda = rhoa / (csa * csa)
 {GRAVITY}"""
 DIFF = """\
                         if ka == 0 and kb == 0 and mat[ib] == mata:
                             r = math.sqrt(r2)
                             # x_ba = -(rx, ry): the hydrostatic density step from a to b
-                            drs += diffusion_term(rhoa, rhob, -rho0a * (gx * rx + gy * ry) / (ca * ca), kernel_F(r, hp),
+                            drs += diffusion_term(rhoa, rhob, -hyda * (gx * rx + gy * ry), kernel_F(r, hp),
                                                   mb / rhob, hp, ca, diff_prm)
 """
 

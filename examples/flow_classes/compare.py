@@ -98,7 +98,15 @@ def hydrostatic(run) -> dict:
     sc = run.scene()
     f, G = sc["fluid"][0], gravity(sc)
     H = f["fill"]["rectangle"][1][1]
-    return _hydrostatic(run, lambda name, y: f["rho0"] * G * (H - y))
+    out = _hydrostatic(run, lambda name, y: f["rho0"] * G * (H - y))
+    h = run.history
+    if "floor.p" in h:  # the floor sensor over the second half against the column's weight per width and rho0 g H
+        t = np.asarray(h["time"])
+        floor = float(np.mean(np.asarray(h["floor.p"])[t >= 0.5 * t[-1]]))
+        width = f["fill"]["rectangle"][0][1] - f["fill"]["rectangle"][0][0]
+        out["floor p / (g M / W) - 1 (second half)"] = floor / (G * float(h[f"{f['name']}.mass"][-1]) / width) - 1.0
+        out["floor p / (rho0 g H) - 1 (second half)"] = floor / (f["rho0"] * G * H) - 1.0
+    return out
 
 
 def two_layer(run) -> dict:

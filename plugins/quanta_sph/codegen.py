@@ -383,7 +383,7 @@ def _specialise(source: str, kernel, variable_h: bool, energy: bool, wall_models
     )
     source = source.replace("{CARRIED_CELLS}", cells.replace("{A}", "ib").replace("{XA}", "xw").replace("{YA}", "yw"))
     source = source.replace("{CELLS}", cells.replace("{A}", "ia").replace("{XA}", "xa").replace("{YA}", "ya"))
-    source = source.replace("{EB}", "e[ib]" if energy else "0.0")
+    source = source.replace("{EB}", "e[ib]" if energy else "0.0").replace("{EA}", "e[ia]" if energy else "0.0")
     source = source.replace("{CUT}", cut).replace("{HA}", "hh[ia]" if variable_h else "h")
     if not wall_models:  # every particle is fluid (kind 0): the kind tests fold away (13 % of a pass, measured)
         source = source.replace("kind[ia]", "0").replace("kind[ib]", "0")

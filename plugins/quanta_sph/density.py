@@ -214,15 +214,16 @@ class DeltaSPHParams(Params):
     hydrostatic: bool = Field(
         True,
         description="diffuse only the departure from the hydrostatic density difference "
-        "rho0 (g . x_ba) / c0^2 (Fourtakas et al. 2019); without it a column at "
-        "rest under gravity is diffused out of equilibrium",
+        "(rho_a / c_a^2) (g . x_ba), c_a the EOS's sound speed at rho_a (Fourtakas et al. 2019, who take "
+        "rho0 / c0^2); without it a column at rest under gravity is diffused out of equilibrium",
     )
 
 
 class DeltaSPH(Component):
     """Density diffusion (Molteni & Colagrossi 2009): d(rho_a)/dt += 2 delta h c0 sum_b (rho_b - rho_a - drho^H_ab)
     (x_ba . grad_a W_ab) / r^2 V_b, between fluid particles of the same fluid only (an interface is not
-    diffused); drho^H_ab = rho0 g . x_ba / c0^2 is the hydrostatic part (Fourtakas et al. 2019); c0, rho0 of the fluid."""
+    diffused); drho^H_ab = (rho_a / c_a^2) g . x_ba is the hydrostatic part (Fourtakas et al. 2019 with the fluid's own
+    compressibility at rho_a, c_a its EOS's sound speed there); c0 of the fluid."""
 
     role = "density_diffusion"
     name = "delta_sph"

@@ -385,11 +385,13 @@ def density_rates(cell_start, corder, ncx, ncy, per_x, per_y, lx, ly, rc2, h, hh
 {OTHERS}            drho[ia] = drs
 '''
 
-#: a's fluid's reference c0 and rho0 and the body force at a, for terms that read them (the pair term stays
-#: antisymmetric: sum V drho = 0)
+#: a's fluid's reference c0 and rho0, its compressibility rho_a / c_a^2 (c_a its EOS's sound speed at rho_a) and the
+#: body force at a, for terms that read them
 REFERENCE = """\
             ca = eos_prm[mata][1]
             rho0a = eos_prm[mata][0]
+            csa = eos_sound_speed(rhoa, {EA}, eos_prm[mata])
+            hyda = rhoa / (csa * csa)
 {GRAVITY}"""
 
 DENSITY_NAMES = {
@@ -406,7 +408,7 @@ DENSITY_NAMES = {
     "vol_b": "(mb / rhob)",
     "rho0_a": "rho0a",
     "c0_a": "ca",
-    "drho_hydro": "(-rho0a * (gx * rx + gy * ry) / (ca * ca))",
+    "drho_hydro": "(-hyda * (gx * rx + gy * ry))",
     "F": "kernel_F(math.sqrt(r2), hp)",
     "W": "kernel_W(math.sqrt(r2), hp)",
     "vx_b": "v[ib, 0]",

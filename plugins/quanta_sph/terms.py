@@ -61,8 +61,8 @@ PAIR_NAMES = {
     "vol_b": "m_b / rho_b, the area of b (m^2 per m)",
     "rho0_a": "reference density of a's fluid (kg/m^3)",
     "c0_a": "reference sound speed of a's fluid (m/s)",
-    "drho_hydro": "the hydrostatic density step from a to b, rho0_a (g . x_ba) / c0_a^2 (kg/m^3; 0 without a "
-    "body force)",
+    "drho_hydro": "the hydrostatic density step from a to b, (rho_a / c_a^2) (g . x_ba), c_a the sound speed of "
+    "a's EOS at rho_a (kg/m^3; 0 without a body force)",
 }
 
 #: the sums a pass adds to, by name, and what each becomes

@@ -179,6 +179,7 @@ def test_every_flow_class_default_on_its_exact_case(tmp_path):
     assert rows["couette"]["worst L1 u"] < 0.015
     assert rows["hydrostatic"]["L1 p (mean, second half)"] < 0.015
     assert rows["hydrostatic"]["max speed / sqrt(g H) (second half)"] < 0.01
+    assert abs(rows["hydrostatic"]["floor p / (g M / W) - 1 (second half)"]) < 0.003  # the column's weight
     assert rows["two_layer"]["L1 p (mean, second half)"] < 0.10
     assert rows["two_layer"]["max speed / sqrt(g H) (second half)"] < 0.05
     assert abs(rows["sound_pulse"]["speed error"]) < 0.015 and rows["sound_pulse"]["peak kept"] > 0.85
