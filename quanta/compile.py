@@ -153,8 +153,8 @@ def serial_source(source: str) -> str:
     """``source`` with its ``parallel=True`` loops compiled serially (``prange`` is then ``range``) and under the
     error model numba compiles a parallel loop's body with (``numpy``, numba/parfors/parfor_lowering.py): a
     division by zero gives inf or nan as in the parallel loops, where the default (``python``) raises, and no
-    test of each divisor. With the default the serial copy of the bonded solid's force pass ran 3.1x slower
-    than its parallel form on one thread (the cantilever, 1 224 discs: 10.9 s against 3.5 s for 21 183 steps)."""
+    test of each divisor. The cantilever's 21 183 steps (1 224 discs) on the bonded solid's serial kernels: 10.9 s
+    with the default, 3.5 s with this one; its force pass in parallel form on one thread: 2.6 s."""
     return source.replace("parallel=True", 'parallel=False, error_model="numpy"')
 
 
