@@ -8,8 +8,8 @@ neighbours b, one branch per neighbour class: fluid, each wall model's particles
 and of ``carried_reaction`` (the force on each carried boundary particle: minus the sum over its fluid
 neighbours a of m_a times the acceleration the same terms give a). Each term is called where its declaration
 says it acts, with the loop's expressions for the names it reads; its ``adds`` are added to a's sums in the
-order of the terms. The result keeps the placeholders ``{NEIGHBOURS}``, ``{CA}``, ``{CB}``, ``{EB}`` and
-``{CARRIED_CELLS}``, ``{CUT}`` that :func:`quanta_sph.codegen.generate` fills for every pass alike.
+order of the terms. The result keeps the placeholders ``{NEIGHBOURS}``, ``{CA}``, ``{CB}``, ``{EA}``, ``{EB}``
+and ``{CARRIED_CELLS}``, ``{CUT}`` that :func:`quanta_sph.codegen.generate` fills for every pass alike.
 """
 
 from __future__ import annotations
@@ -716,6 +716,5 @@ def wall_state_source(models, *, gravity: str, energy: bool) -> tuple[str, list,
         .replace("{TERMS}", body)
         .replace("{FINISHES}", "".join(finishes))
         .replace("{ENERGY}", "".join(energy_lines))
-        .replace("{EA}", "e[ia]" if energy else "0.0")
     )
     return src, em.imports, em.deps

@@ -3,11 +3,10 @@ with the Adami wall particles' extrapolated pressure on a wall), and its refusal
 
 import textwrap
 
-import numpy as np
 import pytest
+from conftest import load_example
 
 import quanta
-
 from quanta.errors import SceneError
 from quanta.scene import load_scene_text
 from quanta.simulation import Simulation
@@ -91,15 +90,13 @@ def test_a_bad_probe_is_refused_naming_the_key(extra, key, says):
 
 
 def test_a_column_at_rest_holds_its_weight_on_the_floor(tmp_path):
-    """Over 60 sound crossings (t = 0.4-1 s) the floor probe reads the column's weight per width, g M / W, within
-    0.3 %: delta-SPH's hydrostatic correction takes the fluid's own compressibility rho_a / c_a^2 (with the reference
-    rho0 / c0^2 the floor read +0.52 % in examples/flow_classes/hydrostatic.toml, its lowest row +30 Pa)."""
+    """Over 50 sound crossings (t = 0.5-1 s) the floor probe reads the column's weight per width, g M / W, within
+    0.3 % (measured as examples/flow_classes/compare.py does): delta-SPH's hydrostatic correction takes the fluid's
+    own compressibility rho_a / c_a^2 (with the reference rho0 / c0^2 the floor read +0.52 % in
+    examples/flow_classes/hydrostatic.toml, its lowest row +30 Pa)."""
     text = textwrap.dedent(COLUMN).replace(
         "end_time = 0.01\noutput_every = 0.01", "end_time = 1.0\nhistory_every = 0.01"
     )
     Simulation(load_scene_text(text, "column.toml")).run(tmp_path / "column.h5", progress=False)
-    h = quanta.load(tmp_path / "column.h5").history
-    t = np.asarray(h["time"])
-    floor = float(np.mean(np.asarray(h["floor.p"])[t >= 0.4]))
-    weight = 9.81 * float(np.asarray(h["water.mass"])[-1]) / 0.1
-    assert floor == pytest.approx(weight, rel=3e-3), (floor, weight)
+    row = load_example("flow_classes").hydrostatic(quanta.load(tmp_path / "column.h5"))
+    assert abs(row["floor p / (g M / W) - 1 (second half)"]) < 3e-3, row
