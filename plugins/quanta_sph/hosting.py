@@ -49,7 +49,8 @@ class BoundaryHost:
         off: a wake's suction acts on the body); ``pressure_extrapolation``: p_w = sum (p_f + rho_f (g - a) . (x_w -
         x_f)) W / sum W with a the body's acceleration at the particle (``"body"``, Adami 2012: a fluid that moves
         with the wall) or each fluid neighbour's own (``"fluid"``: a fluid sliding along a curved wall, whose
-        pressure rises away from it; kept within a factor 2 of sum p_f W / sum W). They are output as a set ``name``."""
+        pressure rises away from it; its pressure above the fluid's zero-density pressure kept within a factor 2 of
+        sum p_f W / sum W's). They are output as a set ``name``."""
         if isinstance(wall_velocity, bool):
             wall_velocity = "no_slip" if wall_velocity else "body"
         if wall_velocity not in WALL_VELOCITIES:

@@ -640,6 +640,7 @@ WALL_A = {
     "gy_a": "gy",
     "awx_a": "aw[ia, 0]",
     "awy_a": "aw[ia, 1]",
+    "pvac_a": "eos_pressure(0.0, {EA}, eos_prm[mat[ia]])",  # the fluid's pressure at zero density
     "prm": "set_prm[setx[ia]]",
 }
 WALL_B = {

@@ -203,7 +203,8 @@ class GatherPass:
     with a clamp flag > 0.5) and the density rho(p_w); always the velocity the wall shows viscous terms; with a
     field ``e`` in ``fields`` and an energy equation, the energy e_w (set before the EOS is applied). The finish
     reads its sums and ``vx_a``, ``vy_a``, ``gx_a``, ``gy_a`` (the body force at a), ``awx_a``, ``awy_a`` (a's
-    acceleration, carried boundary particles) and ``prm`` (the wall set's row)."""
+    acceleration, carried boundary particles), ``pvac_a`` (the EOS's pressure at zero density, a's fluid) and
+    ``prm`` (the wall set's row)."""
 
     name: str
     owner: type

@@ -300,15 +300,19 @@ def free_slip_state_velocity(vfx, vfy, rx, ry, vx_a, vy_a):
 
 
 @njit(cache=True)
-def carried_state(w, p, rx, ry, vx, vy, e, ra, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, prm):
+def carried_state(w, p, rx, ry, vx, vy, e, ra, vx_a, vy_a, gx_a, gy_a, awx_a, awy_a, pvac_a, prm):
     """p_w = (sum p_f W + (g - a_w) . sum rho_f r_wf W) / sum W, or with prm[2] > 0.5 each fluid neighbour's own
-    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W, within a factor 2 of
-    sum p_f W / sum W; the velocity shown to viscous terms by prm[1] (:data:`quanta_sph.hosting.WALL_VELOCITIES`):
-    0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free slip (<v_f> with the particle's own normal part);
-    the energy of the gas around it, sum e_f W / sum W."""
+    acceleration, (sum p_f W + g . sum rho_f r_wf W - sum rho_f a_f . r_wf W) / sum W, its pressure above the
+    fluid's at zero density (``pvac_a``: 0 for a gas, p_b - B for Tait) within a factor 2 of the neighbours' mean
+    sum p_f W / sum W above it; the velocity shown to viscous terms by prm[1]
+    (:data:`quanta_sph.hosting.WALL_VELOCITIES`): 0 the particle's own, 1 the no-slip 2 v_w - <v_f>, 2 free slip
+    (<v_f> with the particle's own normal part); the energy of the gas around it, sum e_f W / sum W."""
     if w > 0.0:
         if prm[2] > 0.5:  # within a factor 2 of the neighbours' mean: their accelerations spike where a shock hits
-            pw = min(max((p + gx_a * rx + gy_a * ry - ra) / w, 0.5 * p / w), 2.0 * p / w)
+            # measured from the fluid's zero-density pressure, not from p = 0: a liquid's p is relative (a wake's
+            # suction is p < 0) and a bound of p itself would set every suction to twice the mean
+            pm = p / w - pvac_a
+            pw = pvac_a + min(max((p + gx_a * rx + gy_a * ry - ra) / w - pvac_a, 0.5 * pm), 2.0 * pm)
         else:
             pw = (p + (gx_a - awx_a) * rx + (gy_a - awy_a) * ry) / w
         if prm[1] < 0.5:

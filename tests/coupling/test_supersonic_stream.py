@@ -106,10 +106,32 @@ def test_pressure_extrapolated_with_the_fluids_acceleration_or_the_bodys():
     sums = dict(w=W, p=p * W, rx=rho * r[0] * W, ry=rho * r[1] * W, vx=0.0, vy=0.0, e=0.0, ra=rho * (a_fluid @ r) * W)
     for mode, a in ((0.0, a_body), (1.0, a_fluid)):
         prm = np.array([0.0, 2.0, mode])
-        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], a_body[0], a_body[1], prm)
+        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], a_body[0], a_body[1], 0.0, prm)
         assert ok and pw == pytest.approx(p + rho * (g - a) @ r, rel=1e-12)
     # the fluid's accelerations spike where a shock hits: its extrapolation stays within a factor 2 of the mean
     for a_spike, bound in ((np.array([1e7, 0.0]), 2.0), (np.array([-1e7, 0.0]), 0.5)):
         sums["ra"] = rho * (a_spike @ r) * W
-        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], 0.0, 0.0, np.array([0.0, 2.0, 1.0]))
+        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, g[0], g[1], 0.0, 0.0, 0.0, np.array([0.0, 2.0, 1.0]))
         assert pw == pytest.approx(bound * p)
+
+
+def test_fluid_extrapolation_keeps_a_liquids_suction():
+    """A liquid's pressure is relative: with "fluid" extrapolation a boundary particle in a wake's suction gets
+    p_f + rho_f (g - a_f) . r, not a bound of it. The bounds are measured from the EOS's pressure at zero density
+    (Tait: p_b - B), and bounding p itself had set every negative mean to twice itself (FSI2's flag)."""
+    from quanta_sph.eos import tait_pressure
+    from quanta_sph.walls import carried_state
+
+    rho0, c0, gamma = 1000.0, 15.0, 7.0
+    prm_eos = np.array([rho0, c0, gamma, rho0 * c0**2 / gamma, 0.0])
+    pvac = tait_pressure(0.0, 0.0, prm_eos)
+    assert pvac == pytest.approx(-rho0 * c0**2 / gamma)
+    W, rho, r = 0.5, 1000.0, np.array([0.0, 0.004])
+    for p, a in ((-300.0, np.array([0.0, 20.0])), (-300.0, np.array([0.0, -20.0])), (5.0, np.array([0.0, 50.0]))):
+        sums = dict(w=W, p=p * W, rx=rho * r[0] * W, ry=rho * r[1] * W, vx=0.0, vy=0.0, e=0.0, ra=rho * (a @ r) * W)
+        ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, pvac, np.array([0.0, 2.0, 1.0]))
+        assert ok and pw == pytest.approx(p - rho * a @ r, rel=1e-12)
+    # and a spike is still bounded, now by a factor 2 of the pressure above pvac
+    sums["ra"] = rho * 1e9 * r[1] * W
+    ok, pw, *_ = carried_state(*sums.values(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, pvac, np.array([0.0, 2.0, 1.0]))
+    assert pw == pytest.approx(pvac + 0.5 * (5.0 - pvac))
