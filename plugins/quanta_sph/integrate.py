@@ -85,6 +85,20 @@ def shift(x, dr, kind):
 
 
 @njit(parallel=True, cache=True)
+def transport_velocity(v, dr, kind, dt, out):
+    """out = v + dr / dt for fluid particles (the velocity they moved with over a step whose drift was followed by
+    the shift dr), v for the others: the velocity the continuity equation reads when the shift is in it."""
+    inv = 1.0 / dt
+    for i in prange(v.shape[0]):
+        if kind[i] == 0:
+            out[i, 0] = v[i, 0] + dr[i, 0] * inv
+            out[i, 1] = v[i, 1] + dr[i, 1] * inv
+        else:
+            out[i, 0] = v[i, 0]
+            out[i, 1] = v[i, 1]
+
+
+@njit(parallel=True, cache=True)
 def drift_corrected(x, v, dv, kind, dt):
     """A whole step of position with a velocity correction (XSPH): x += dt (v + dv)."""
     for i in prange(x.shape[0]):

@@ -138,6 +138,10 @@ class SPHRuntime(Phase):
         self.h = cfg.table.h_over_dx * dx
         self.rc = self.kernel.support * self.h
         self.shift_prm = self.shifting.prm(dx, self.kernel.W(dx, self.h)) if self.shifting is not None else _EMPTY1
+        self.shift_in_continuity = self.shifting is not None and bool(
+            getattr(self.shifting.params, "in_continuity", False)
+        )
+        self._transport = None  # v + dr_shift / dt, the continuity equation's velocities (shift_in_continuity)
 
     def _init_domain(self, core):
         """The box, its periodic axes and the cell grid."""
@@ -537,12 +541,20 @@ class SPHRuntime(Phase):
         st.swap("rho")
 
     def _density_rate(self, dt=0.0):
-        """d(rho)/dt from the positions just drifted and the half-step velocities, then rho += dt drho."""
+        """d(rho)/dt from the positions just drifted and the half-step velocities, then rho += dt drho. With a
+        shift in the continuity equation (``[sph].shifting`` ``in_continuity``) the velocities are those the
+        particles moved with, v + dr_shift / dt: the shift just applied changes the density as the drift does."""
         st = self.store
+        v = st["v"]
+        if dt and self.shift_in_continuity:
+            if self._transport is None or self._transport.shape != v.shape:
+                self._transport = np.empty_like(v)
+            I.transport_velocity(v, st["dr_shift"], st["kind"], dt, self._transport)
+            v = self._transport
         self.mod.density_rates(
             *self._grid_args(),
             st["x"],
-            st["v"],
+            v,
             st["rho"],
             st["p"],
             st["e"] if self.energy is not None else _EMPTY1,

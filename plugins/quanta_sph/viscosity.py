@@ -229,6 +229,13 @@ class ShiftingParams(Params):
     R: float = Field(0.2, ge=0, description="tensile-instability coefficient (-)")
     n: float = Field(4.0, gt=0, description="tensile-instability exponent (-)")
     max_shift: float = Field(0.05, gt=0, le=0.5, description="largest shift per step, over h (-)")
+    in_continuity: bool = Field(
+        False,
+        description="the shift enters the continuity equation: d(rho_a)/dt reads the velocities the particles moved "
+        "with, v + dr / dt, so the density follows the particles' spacing as the shift changes it (without: a flow "
+        "through an open channel loses or gains particles while its density stays, the Turek-Hron channel 4 % by "
+        "t = 5 s; docs/components/shifting-shifting.md)",
+    )
 
 
 class Shifting(Component):
@@ -239,7 +246,7 @@ class Shifting(Component):
     name = "shifting"
     summary = "particle shifting against clumping and voids (Lind et al. 2012; Sun et al. 2017)"
     Params = ShiftingParams
-    examples = [{}]
+    examples = [{}, {"in_continuity": True}]
     weight = staticmethod(shift_weight)
     step = staticmethod(shift_step)
 
