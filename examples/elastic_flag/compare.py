@@ -5,6 +5,9 @@
     python examples/elastic_flag/compare.py --csm RUN.h5 [...]    # the figures of finished CSM runs
     python examples/elastic_flag/compare.py --fsi RUN.h5 [...]    # FSI1-3: drag, lift, point A against the table;
                                                                   # RUN.png (y(t) and the forces), RUN_vorticity.png
+    python examples/elastic_flag/compare.py --cfd                 # CFD2 (the flag held) at D/dx = 10, 14, 20:
+                                                                  # runs/elastic_flag/cfd2_run_time_vs_error.png
+    python examples/elastic_flag/compare.py --cfd RUN.h5 [...]    # the figures of finished cfd2.toml runs
 
 Point A, where the benchmark reads the displacement, is the middle of the flag's tip face: here the midpoint of the
 tip column's centre line moved out by a disc radius along the column's normal (the face's centre, turned with it).
@@ -328,10 +331,144 @@ def vorticity_picture(run, i: int, path: Path) -> Path:
     return path
 
 
+# -- the flag held: the fluid's half of the benchmark (CFD2) -------------------------------------------------------
+#: the resolution study's fluid spacings (m), whole numbers of them across the channel (0.41 m): D/dx = 10, 14.1, 20
+CFD_SPACINGS = (0.01, 0.41 / 58, 0.005)
+CFD_WINDOW = 1.5  # s: the mean over the run's last this many seconds
+
+
+def cfd_reference(case: str) -> dict:
+    """{quantity: value} of ``case`` (CFD1, CFD2) from turek_hron_2006_cfd.csv."""
+    rows = csv.DictReader(line for line in open(HERE / "turek_hron_2006_cfd.csv") if not line.startswith("#"))
+    return {r["quantity"]: float(r["value"]) for r in rows if r["case"] == case}
+
+
+def mean_inflow(scene: dict) -> float:
+    """The inflow's mean speed U: the benchmark's parabola peaks at 1.5 U on the centre line."""
+    inlet = next(b for b in scene["open_boundary"] if b["model"]["name"] == "velocity_inlet")
+    return float(eval(str(inlet["model"]["velocity"][0]), {"__builtins__": {}}, {"y": 0.205})) / 1.5
+
+
+def cfd_figures(run_file, window: float = CFD_WINDOW) -> dict:
+    """Drag and lift on the held cylinder + flag: the mean over the last ``window`` s, the spread of its 0.25 s
+    means, and the change from the window's first half to its second (how steady the run is), against the table."""
+    import quanta
+
+    run = quanta.load(run_file)
+    scene = run.scene()
+    u = mean_inflow(scene)
+    case = {0.2: "CFD1", 1.0: "CFD2"}[round(u, 3)]
+    h = run.history
+    t = np.asarray(h["time"])
+    keep = t >= t[-1] - window
+    half = t >= t[-1] - 0.5 * window
+    ref = cfd_reference(case)
+    spacing = float(scene["fluid"][0]["fill"]["spacing"])
+    shifting = scene["sph"].get("shifting")
+    variant = "no shifting"
+    if shifting:
+        variant = f"shifting C {shifting.get('coefficient', 0.1):g}" + (
+            ", in continuity" if shifting.get("in_continuity") else ""
+        )
+    out = {
+        "file": str(run_file),
+        "case": case,
+        "t_end": float(t[-1]),
+        "wall": run.wall_time(),
+        "steps": int(run.steps[-1]),
+        "spacing": spacing,
+        "d_over_dx": 0.1 / spacing,
+        "particles": int(run.frame(0)["water"]["x"].shape[0]),
+        "ref": ref,
+        "variant": variant,
+    }
+    # the water in the channel: its mass against the start, and how much more leaves than enters over the window
+    # (a steady channel holds its mass; shifting outside the continuity equation lets the particles' spacing
+    # drift from their density, and the channel then drains: docs/components/shifting-shifting.md)
+    mass = np.asarray(h["water.mass"])
+    span = t[keep][-1] - t[keep][0]
+    flux_in = (h["inlet.mass_in"][-1] - np.asarray(h["inlet.mass_in"])[keep][0]) / span
+    flux_out = (h["outlet.mass_out"][-1] - np.asarray(h["outlet.mass_out"])[keep][0]) / span
+    out["mass"] = {"ratio": float(mass[-1] / mass[0]), "in": float(flux_in), "out": float(flux_out)}
+    for q in ("drag", "lift"):
+        y = np.asarray(h[q])
+        blocks = [np.mean(y[keep & (t >= a) & (t < a + 0.25)]) for a in np.arange(t[-1] - window, t[-1] - 0.125, 0.25)]
+        mean = float(np.mean(y[keep]))
+        out[q] = {
+            "mean": mean,
+            "spread": float(np.std(blocks)),
+            "error": mean / ref[q] - 1.0,
+            "drift": float(np.mean(y[half]) - np.mean(y[keep & ~half])),
+        }
+    return out
+
+
+def cfd_report(figs: list[dict]) -> None:
+    """A table of the runs, finest last, and the observed order of the drag's convergence from three spacings."""
+    figs = sorted(figs, key=lambda f: -f["spacing"])
+    print(f"the flag held (CFD), drag and lift on cylinder + flag over each run's last {CFD_WINDOW} s:")
+    print(
+        "| case | dx (mm) | D/dx | water particles | steps | wall (s) | drag (N/m) | vs table | lift (N/m) | vs table |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for f in figs:
+        d, li = f["drag"], f["lift"]
+        print(
+            f"| {f['case']} | {1e3 * f['spacing']:.3g} | {f['d_over_dx']:.3g} | {f['variant']} | {f['particles']} | "
+            f"{f['steps']} | "
+            f"{f['wall']:.0f} | {d['mean']:.2f} +- {d['spread']:.2f} (drift {d['drift']:+.2f}) | {d['error']:+.1%} | "
+            f"{li['mean']:.2f} +- {li['spread']:.2f} | {li['error']:+.1%} |"
+        )
+    for f in figs:
+        ms = f["mass"]
+        print(
+            f"{f['file']}: the water's mass {ms['ratio'] - 1:+.1%} against the start; over the window "
+            f"{ms['in']:.1f} kg/s in, {ms['out']:.1f} kg/s out ({ms['out'] / ms['in'] - 1:+.1%})"
+        )
+    for case in sorted({f["case"] for f in figs}):
+        ref = next(f["ref"] for f in figs if f["case"] == case)
+        print(f"{case}: table drag {ref['drag']} N/m, lift {ref['lift']} N/m")
+    for case, variant in sorted({(f["case"], f["variant"]) for f in figs}):
+        runs = [f for f in figs if (f["case"], f["variant"]) == (case, variant)]
+        ref = runs[0]["ref"]
+        if len({f["spacing"] for f in runs}) == len(runs) >= 3:
+            (a, b, c), (ha, hb, hc) = [f["drag"]["mean"] for f in runs[-3:]], [f["spacing"] for f in runs[-3:]]
+            if (a - b) * (b - c) > 0 and abs(ha / hb - hb / hc) < 0.05 * ha / hb:
+                order = float(np.log((a - b) / (b - c)) / np.log(ha / hb))
+                limit = c + (c - b) / ((hb / hc) ** order - 1.0)
+                print(
+                    f"{case}, {variant}: the drag's observed order from the three finest spacings {order:.2f}; "
+                    "extrapolated to "
+                    f"dx = 0: {limit:.2f} N/m ({limit / ref['drag'] - 1:+.1%} of the table)"
+                )
+            else:
+                print(f"{case}, {variant}: the drag is not monotone over the three finest spacings: no order")
+
+
+def cfd_study(outdir: Path, spacings=CFD_SPACINGS) -> list[dict]:
+    """cfd2.toml at each fluid spacing: the figures of each run and the run time against error plot."""
+    from quanta.workflows.study import Case, plot_run_time_vs_error, run_study
+
+    cases = [Case("CFD2", [f"fluid.0.fill.spacing={s!r}"], {"dx": s}) for s in spacings]
+    outs = run_study(HERE / "cfd2.toml", cases, outdir / "cfd2", errors=cfd_figures)
+    png = plot_run_time_vs_error(
+        outs,
+        {"drag": lambda e: abs(e["drag"]["error"]), "lift": lambda e: abs(e["lift"]["error"])},
+        outdir / "cfd2_run_time_vs_error.png",
+        "Turek & Hron CFD2: the flag held, Re 100",
+        "|error| of the force on cylinder + flag",
+        annotate=lambda o: f"D/dx = {0.1 / o.case.meta['dx']:.3g}",
+    )
+    if png:
+        print(f"wrote {png}")
+    return [{**o.errors, "wall": o.wall} for o in outs if o.stable]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--csm", action="store_true", help="the flag alone, CSM1 and CSM2")
     ap.add_argument("--fsi", action="store_true", help="the flag in the channel: finished runs of fsi1/2/3.toml")
+    ap.add_argument("--cfd", action="store_true", help="the flag held: finished runs of cfd2.toml, or the study")
     ap.add_argument("--window", type=float, default=None, help="FSI2/3: the last this many seconds (default 2)")
     ap.add_argument("runs", nargs="*", help="finished runs (default: run the study)")
     ap.add_argument("--outdir", default="runs/elastic_flag", help="where the study's runs go")
@@ -345,8 +482,11 @@ def main(argv=None):
             for p in fsi_plots(run_file, f):
                 print(f"wrote {p}")
         return
+    if a.cfd:
+        cfd_report([cfd_figures(f) for f in a.runs] if a.runs else cfd_study(Path(a.outdir)))
+        return
     if not a.csm:
-        ap.error("say which case: --csm or --fsi")
+        ap.error("say which case: --csm, --fsi or --cfd")
     figs = [figures(f) for f in a.runs] if a.runs else study(Path(a.outdir))
     report(figs)
 

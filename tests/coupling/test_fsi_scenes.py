@@ -34,3 +34,15 @@ def test_the_fsi_scenes_set_up_with_no_fluid_in_the_solid(scene, solid):
     steps = " ".join(sim.describe_steps())  # what `quanta plan` states: the ratio chosen from the
     found = re.search(r"bpm sub-cycles (\d+) : 1", steps)  # two phases' stable steps
     assert found and int(found[1]) >= 2, steps
+
+
+def test_cfd2_is_fsi2_with_every_disc_of_the_flag_held():
+    """cfd2.toml, the benchmark's fluid test: FSI2's channel and flag, the flag held (its run: the README)."""
+    cfd2 = load_scene(EXAMPLES / "elastic_flag/cfd2.toml", overrides=["run.progress=false"])
+    fsi2 = load_scene(EXAMPLES / "elastic_flag/fsi2.toml", overrides=["run.progress=false"])
+    for key in ("sph", "fluid", "wall", "open_boundary", "coupling"):
+        assert cfd2.raw[key] == fsi2.raw[key], key
+    sim = Simulation(cfd2)
+    assert sim.phase("bpm").views()["flag"].data().n == 440
+    motion = sim.phase("bpm").store["motion"]
+    assert motion.shape[0] == 441 and (motion == 1).all()  # the cylinder's disc and every disc of the flag held
