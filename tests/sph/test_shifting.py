@@ -3,25 +3,7 @@ particles' spacing as the shift changes it."""
 
 import numpy as np
 import pytest
-
-from quanta.scene import Scene
-from quanta.simulation import Simulation
-from quanta_sph.bench import periodic_box_scene
-
-
-def _box(in_continuity: bool, seed=3):
-    data = periodic_box_scene(400)
-    data["sph"]["shifting"] = {"name": "shifting", "in_continuity": in_continuity}
-    sim = Simulation(Scene.from_dict(data))
-    ph = sim.phases[0]
-    st = ph.store
-    rng = np.random.default_rng(seed)
-    dx = data["fluid"][0]["fill"]["spacing"]
-    st["x"][:] += rng.uniform(-0.2, 0.2, st["x"].shape) * dx
-    st["v"][:] = rng.normal(0, 0.1, st["v"].shape)
-    ph._wrap(0.0)
-    ph.prime()
-    return ph, st, dx
+from test_sph_rates import perturbed_box
 
 
 def _summation(ph, x):
@@ -42,7 +24,8 @@ def test_the_shift_changes_the_density_as_it_changes_the_spacing(in_continuity):
     """A shift dr just applied (as the drift applies it) changes the summed density sum_b m_b W_ab by
     sum_b m_b (dr_a - dr_b) . grad_a W_ab; with ``in_continuity`` the continuity rate over the step carries
     that change (to second order in dr), without it the rate does not see the shift at all."""
-    ph, st, dx = _box(in_continuity)
+    _, ph, st = perturbed_box(seed=3, shifting={"name": "shifting", "in_continuity": in_continuity})
+    dx = 1.0e-3  # periodic_box_scene's spacing
     rng = np.random.default_rng(7)
     dr = rng.normal(0.0, 1e-3 * dx, st["x"].shape)  # a shift of 0.1 % of a spacing, random in direction
     dt = 1e-5

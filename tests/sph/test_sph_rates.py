@@ -8,10 +8,12 @@ from quanta.simulation import Simulation
 from quanta_sph.bench import periodic_box_scene
 
 
-def perturbed_box(n=400, seed=0, tait=True):
+def perturbed_box(n=400, seed=0, tait=True, shifting=None):
     data = periodic_box_scene(n)
     if not tait:
         data["sph"]["eos"] = {"name": "linear", "c0": 10.0, "background_pressure": 1e4}
+    if shifting is not None:
+        data["sph"]["shifting"] = shifting
     sim = Simulation(Scene.from_dict(data))
     ph = sim.phases[0]
     st = ph.store
