@@ -408,9 +408,10 @@ def cfd_report(figs: list[dict]) -> None:
     figs = sorted(figs, key=lambda f: -f["spacing"])
     print(f"the flag held (CFD), drag and lift on cylinder + flag over each run's last {CFD_WINDOW} s:")
     print(
-        "| case | dx (mm) | D/dx | water particles | steps | wall (s) | drag (N/m) | vs table | lift (N/m) | vs table |"
+        "| case | dx (mm) | D/dx | fluid model | water particles | steps | wall (s) | drag (N/m) | vs table | "
+        "lift (N/m) | vs table |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for f in figs:
         d, li = f["drag"], f["lift"]
         print(
