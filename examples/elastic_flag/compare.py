@@ -30,10 +30,20 @@ ROOT_MEAN = 0.2 + float(np.mean(np.sqrt(0.05**2 - np.linspace(-0.01, 0.01, 2001)
 ROWS = (5, 9, 13)  # the resolution study; the scenes' default is 9
 
 
+def table_rows(name: str, case: str) -> list[dict]:
+    """The rows of ``case`` in the reference table ``name`` beside this script (its # lines the header)."""
+    with open(HERE / name) as f:
+        return [r for r in csv.DictReader(line for line in f if not line.startswith("#")) if r["case"] == case]
+
+
+def block_means(t, y, start: float, width: float) -> list[float]:
+    """The means of ``y`` over consecutive ``width`` s blocks from ``start`` to the last time."""
+    return [float(np.mean(y[(t >= a) & (t < a + width)])) for a in np.arange(start, t[-1] - 0.5 * width, width)]
+
+
 def reference(case: str, full: bool = False) -> dict:
     """{quantity: mean} of ``case`` from the benchmark's table; ``full``: {quantity: (mean, amplitude, frequency)}."""
-    rows = csv.DictReader(line for line in open(HERE / "turek_hron_2006_fsi.csv") if not line.startswith("#"))
-    rows = [r for r in rows if r["case"] == case]
+    rows = table_rows("turek_hron_2006_fsi.csv", case)
     if full:
         return {
             r["quantity"]: (
@@ -209,7 +219,7 @@ def fsi_figures(run_file, window: float | None = None) -> dict:
         y = np.asarray(h[col])
         if case == "FSI1":  # the last half (the drag is steady from t = 3 s); the spread of its 0.5 s means
             keep = t >= 0.5 * t[-1]
-            blocks = [np.mean(y[keep & (t >= a) & (t < a + 0.5)]) for a in np.arange(0.5 * t[-1], t[-1] - 0.25, 0.5)]
+            blocks = block_means(t, y, 0.5 * t[-1], 0.5)
             mean, amp, freq = float(np.mean(y[keep])), float(np.std(blocks)), None
         else:
             mean, amp, freq = periodic(t, y, window or 2.0)
@@ -339,8 +349,7 @@ CFD_WINDOW = 1.5  # s: the mean over the run's last this many seconds
 
 def cfd_reference(case: str) -> dict:
     """{quantity: value} of ``case`` (CFD1, CFD2) from turek_hron_2006_cfd.csv."""
-    rows = csv.DictReader(line for line in open(HERE / "turek_hron_2006_cfd.csv") if not line.startswith("#"))
-    return {r["quantity"]: float(r["value"]) for r in rows if r["case"] == case}
+    return {r["quantity"]: float(r["value"]) for r in table_rows("turek_hron_2006_cfd.csv", case)}
 
 
 def mean_inflow(scene: dict) -> float:
@@ -392,7 +401,7 @@ def cfd_figures(run_file, window: float = CFD_WINDOW) -> dict:
     out["mass"] = {"ratio": float(mass[-1] / mass[0]), "in": float(flux_in), "out": float(flux_out)}
     for q in ("drag", "lift"):
         y = np.asarray(h[q])
-        blocks = [np.mean(y[keep & (t >= a) & (t < a + 0.25)]) for a in np.arange(t[-1] - window, t[-1] - 0.125, 0.25)]
+        blocks = block_means(t, y, t[-1] - window, 0.25)
         mean = float(np.mean(y[keep]))
         out[q] = {
             "mean": mean,
